@@ -1,0 +1,28 @@
+#pragma once
+// Each subcommand lives in its own cmd_*.cpp and registers itself here at start-up, so the CLI stays a
+// thin layer: parse arguments, build an options struct, call the library, print.
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <vector>
+
+namespace perennial::cli {
+
+/// Adds a subcommand to `app`; the callback it installs runs the command and may throw.
+using CommandInstaller = std::function<void(CLI::App& app)>;
+
+inline std::vector<CommandInstaller>& command_installers() {
+  static std::vector<CommandInstaller> installers;
+  return installers;
+}
+
+struct RegisterCommand {
+  explicit RegisterCommand(CommandInstaller installer) { command_installers().push_back(std::move(installer)); }
+};
+
+/// Set by a command callback to the process exit code it wants (0 by default).
+inline int& exit_code() {
+  static int code = 0;
+  return code;
+}
+
+}  // namespace perennial::cli

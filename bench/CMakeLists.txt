@@ -1,0 +1,9 @@
+find_package(benchmark REQUIRED)
+
+# One benchmark binary per stage; each prints a Google Benchmark table.
+file(GLOB PERENNIAL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${PERENNIAL_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE perennial perennial_flags benchmark::benchmark benchmark::benchmark_main)
+endforeach()

@@ -1,0 +1,12 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary for the whole suite (links once on a 2-core machine); tests live in one folder per stage.
+file(GLOB_RECURSE PERENNIAL_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(perennial_tests ${PERENNIAL_TEST_SOURCES})
+target_link_libraries(perennial_tests PRIVATE perennial perennial_flags GTest::gtest GTest::gtest_main yaml-cpp)
+target_compile_definitions(perennial_tests PRIVATE
+  PERENNIAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  PERENNIAL_CLI_PATH="$<TARGET_FILE:perennial_cli>")
+add_dependencies(perennial_tests perennial_cli)
+gtest_discover_tests(perennial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
