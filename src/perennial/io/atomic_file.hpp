@@ -1,0 +1,20 @@
+#pragma once
+// Atomic file replacement: write a temp file beside the target, fsync it, rename it over the target and
+// fsync the directory. A crash at any point leaves either the old file or the new one, never a mix.
+#include <filesystem>
+#include <functional>
+#include <span>
+#include <string_view>
+
+namespace perennial::io {
+
+/// Writes `bytes` to `path` atomically. Throws std::runtime_error naming the file on failure; the previous
+/// content of `path`, if any, is then untouched and the temp file removed.
+void write_file_atomically(const std::filesystem::path& path, std::span<const unsigned char> bytes);
+void write_file_atomically(const std::filesystem::path& path, std::string_view text);
+
+/// Lower-level form: `write` receives the open temp file (a FILE*) and may throw; only when it returns is
+/// the file made durable and renamed into place.
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& write);
+
+}  // namespace perennial::io

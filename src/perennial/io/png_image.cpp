@@ -1,0 +1,65 @@
+#include "perennial/io/png_image.hpp"
+
+#include <fmt/format.h>
+#include <png.h>
+
+#include <cstring>
+
+#include "perennial/core/error.hpp"
+#include "perennial/io/atomic_file.hpp"
+
+namespace perennial::io {
+
+GrayImage read_gray_png(const std::filesystem::path& path) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  if (png_image_begin_read_from_file(&image, path.c_str()) == 0)
+    throw InputError(fmt::format("{}: not a readable PNG ({})", path.string(), image.message));
+  image.format = PNG_FORMAT_GRAY;
+  GrayImage out;
+  out.width = static_cast<int>(image.width);
+  out.height = static_cast<int>(image.height);
+  out.pixels.resize(PNG_IMAGE_SIZE(image));
+  if (png_image_finish_read(&image, nullptr, out.pixels.data(), 0, nullptr) == 0) {
+    const std::string message = image.message;
+    png_image_free(&image);
+    throw InputError(fmt::format("{}: corrupt or truncated PNG ({})", path.string(), message));
+  }
+  return out;
+}
+
+namespace {
+
+std::vector<unsigned char> encode(const void* pixels, int width, int height, png_uint_32 format) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  image.width = static_cast<png_uint_32>(width);
+  image.height = static_cast<png_uint_32>(height);
+  image.format = format;
+  png_alloc_size_t size = 0;
+  if (png_image_write_to_memory(&image, nullptr, &size, 0, pixels, 0, nullptr) == 0)
+    throw std::runtime_error(fmt::format("PNG encoding failed: {}", image.message));
+  std::vector<unsigned char> bytes(size);
+  if (png_image_write_to_memory(&image, bytes.data(), &size, 0, pixels, 0, nullptr) == 0)
+    throw std::runtime_error(fmt::format("PNG encoding failed: {}", image.message));
+  bytes.resize(size);
+  return bytes;
+}
+
+}  // namespace
+
+std::vector<unsigned char> encode_gray_png(const GrayImage& image) {
+  return encode(image.pixels.data(), image.width, image.height, PNG_FORMAT_GRAY);
+}
+
+void write_gray_png(const std::filesystem::path& path, const GrayImage& image) {
+  write_file_atomically(path, encode_gray_png(image));
+}
+
+void write_rgb_png(const std::filesystem::path& path, const RgbImage& image) {
+  write_file_atomically(path, encode(image.pixels.data(), image.width, image.height, PNG_FORMAT_RGB));
+}
+
+}  // namespace perennial::io

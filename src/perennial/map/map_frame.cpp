@@ -1,0 +1,121 @@
+#include "perennial/map/map_frame.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace perennial::map {
+
+std::size_t MapFrame::count(FrameCell state) const {
+  return static_cast<std::size_t>(std::count(cells.begin(), cells.end(), state));
+}
+
+namespace {
+
+/// Marks free every cell the segment a -> b crosses before the cell holding b (Amanatides & Woo traversal,
+/// so no crossed cell is skipped, unlike Bresenham on a corner). Coordinates in cells relative to the frame.
+void trace_free(MapFrame& f, double ax, double ay, double bx, double by) {
+  auto ix = static_cast<std::int64_t>(std::floor(ax)), iy = static_cast<std::int64_t>(std::floor(ay));
+  const auto ex = static_cast<std::int64_t>(std::floor(bx)), ey = static_cast<std::int64_t>(std::floor(by));
+  const double dx = bx - ax, dy = by - ay;
+  const int step_x = dx > 0 ? 1 : (dx < 0 ? -1 : 0), step_y = dy > 0 ? 1 : (dy < 0 ? -1 : 0);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  const double t_dx = step_x != 0 ? std::abs(1.0 / dx) : kInf, t_dy = step_y != 0 ? std::abs(1.0 / dy) : kInf;
+  double t_x = step_x > 0 ? (static_cast<double>(ix) + 1.0 - ax) * t_dx
+                          : (step_x < 0 ? (ax - static_cast<double>(ix)) * t_dx : kInf);
+  double t_y = step_y > 0 ? (static_cast<double>(iy) + 1.0 - ay) * t_dy
+                          : (step_y < 0 ? (ay - static_cast<double>(iy)) * t_dy : kInf);
+  // At most |ex - ix| + |ey - iy| steps: bounds the loop whatever the rounding.
+  std::int64_t steps = std::abs(ex - ix) + std::abs(ey - iy);
+  while (steps-- >= 0 && !(ix == ex && iy == ey)) {
+    if (ix >= 0 && iy >= 0 && ix < f.width && iy < f.height) {
+      FrameCell& c = f.cells[static_cast<std::size_t>(iy) * f.width + ix];
+      if (c != FrameCell::kHit) c = FrameCell::kFree;
+    }
+    if (t_x < t_y) {
+      t_x += t_dx;
+      ix += step_x;
+    } else {
+      t_y += t_dy;
+      iy += step_y;
+    }
+  }
+}
+
+}  // namespace
+
+MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car) {
+  MapFrame f;
+  const Vec2 sensor = T_map_car.apply(scan.sensor_origin_car);
+  std::vector<Vec2> hits;
+  hits.reserve(scan.points.size());
+  double min_x = sensor.x, max_x = sensor.x, min_y = sensor.y, max_y = sensor.y;
+  for (const Point2f& p : scan.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
+    const Vec2 w = T_map_car.apply({p.x, p.y});
+    hits.push_back(w);
+    min_x = std::min(min_x, w.x);
+    max_x = std::max(max_x, w.x);
+    min_y = std::min(min_y, w.y);
+    max_y = std::max(max_y, w.y);
+  }
+  const CellIndex lo = grid.cell_of({min_x, min_y});
+  const CellIndex hi = grid.cell_of({max_x, max_y});
+  f.origin = lo;
+  f.width = static_cast<int>(hi.x - lo.x + 1);
+  f.height = static_cast<int>(hi.y - lo.y + 1);
+  f.cells.assign(static_cast<std::size_t>(f.width) * f.height, FrameCell::kUnknown);
+  f.rays = hits.size();
+  const double inv = grid.inverse_resolution();
+  // Hits first, so that a later ray crossing a hit cell leaves it occupied.
+  for (const Vec2& w : hits) {
+    const CellIndex c = grid.cell_of(w);
+    f.cells[static_cast<std::size_t>(c.y - lo.y) * f.width + (c.x - lo.x)] = FrameCell::kHit;
+  }
+  const double sx = sensor.x * inv - static_cast<double>(lo.x), sy = sensor.y * inv - static_cast<double>(lo.y);
+  for (const Vec2& w : hits)
+    trace_free(f, sx, sy, w.x * inv - static_cast<double>(lo.x), w.y * inv - static_cast<double>(lo.y));
+  return f;
+}
+
+MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const MapUpdateOptions& options) {
+  MapUpdateStats stats;
+  stats.rays = frame.rays;
+  if (frame.width <= 0 || frame.height <= 0) return stats;
+  const TileGrid& grid = cache.grid();
+  const int n = grid.cells_per_side();
+  const CellIndex last{frame.origin.x + frame.width - 1, frame.origin.y + frame.height - 1};
+  const TileKey t0 = grid.tile_of(frame.origin), t1 = grid.tile_of(last);
+  for (std::int32_t ty = t0.y; ty <= t1.y; ++ty) {
+    for (std::int32_t tx = t0.x; tx <= t1.x; ++tx) {
+      const CellIndex first = grid.first_cell({tx, ty});
+      const std::int64_t x0 = std::max(first.x, frame.origin.x), x1 = std::min(first.x + n - 1, last.x);
+      const std::int64_t y0 = std::max(first.y, frame.origin.y), y1 = std::min(first.y + n - 1, last.y);
+      Tile* tile = nullptr;
+      bool changed = false;
+      for (std::int64_t gy = y0; gy <= y1; ++gy) {
+        for (std::int64_t gx = x0; gx <= x1; ++gx) {
+          const FrameCell v = frame.at(static_cast<int>(gx - frame.origin.x), static_cast<int>(gy - frame.origin.y));
+          if (v == FrameCell::kUnknown) continue;
+          (v == FrameCell::kHit ? stats.hit_cells : stats.free_cells)++;
+          if (tile == nullptr) tile = &cache.require({tx, ty});  // only tiles the frame observes are touched
+          const std::size_t i = static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(gx - first.x);
+          if (options.respect_mask && tile->has_mask() && tile->fixed[i] != 0) {
+            ++stats.masked_cells;
+            continue;
+          }
+          const std::uint8_t updated = update_cell(tile->occupancy[i], v, options.delta);
+          if (updated != tile->occupancy[i]) {
+            tile->occupancy[i] = updated;
+            ++stats.changed_cells;
+            changed = true;
+          }
+        }
+      }
+      if (changed) cache.mark_dirty({tx, ty});
+    }
+  }
+  return stats;
+}
+
+}  // namespace perennial::map
