@@ -1,0 +1,60 @@
+#pragma once
+// Map matching of one occupancy vector (paper section V): the vector is placed at N random poses drawn
+// from a Gaussian around the predicted pose, each pose gets the matching index (eq. 1) and the best is
+// kept. Beyond the paper, the best sample is then climbed to the local maximum of the pose lattice and
+// refined below the cell size on the interpolated map (subcell_refiner.hpp), whose Hessian gives the
+// measurement covariance (how fast the fit falls off around the best pose), not a constant.
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+
+#include "perennial/core/occupancy_vector.hpp"
+#include "perennial/map/sub_map.hpp"
+#include "perennial/matching/matching_index.hpp"
+#include "perennial/matching/subcell_refiner.hpp"
+
+namespace perennial::matching {
+
+struct ScanMatcherOptions {
+  int num_poses = 300;                 ///< N random poses per match (paper: "a random number of poses")
+  double spread_scale = 3.0;           ///< search sigma = spread_scale * the predicted pose's sigma
+  double min_sigma_xy_m = 0.10;        ///< floor of the search sigma in x and y [m]
+  double max_sigma_xy_m = 1.50;        ///< ceiling [m]
+  double min_sigma_yaw_rad = 0.005;    ///< floor of the search sigma in yaw [rad] (0.29 deg)
+  double max_sigma_yaw_rad = 0.10;     ///< ceiling [rad] (5.7 deg)
+  double yaw_step_rad = 0.0025;        ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
+  int max_climb_steps = 30;            ///< hill climbing on the lattice after sampling
+  double alpha = 0.0;                  ///< eq. 1 weight of fixed-mask cells; 0 = unmasked
+  double acceptance_threshold = 0.60;  ///< a match under this index feeds nothing to the filter
+  SubcellRefinerOptions refiner;       ///< the refinement below the cell size
+  double min_sigma_xy_result_m = 0.01;     ///< floor of the reported position sigma [m]
+  double min_sigma_yaw_result_rad = 0.001;  ///< floor of the reported yaw sigma [rad]
+  void validate() const;
+};
+
+struct ScanMatch {
+  Pose2 pose;                                           ///< best pose, refined below the cell size
+  double index = 0.5;                                   ///< eq. 1 at the best lattice pose
+  MatchingIndexResult detail;                           ///< counts at the best lattice pose
+  bool accepted = false;                                ///< index >= threshold
+  bool refined = false;                                 ///< the sub-cell refinement converged
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, yaw)
+  int evaluations = 0;                                  ///< poses scored
+  int climb_steps = 0;
+  double second_best_index = 0.0;                       ///< best index of a sample far from the best (ambiguity)
+};
+
+class ScanMatcher {
+ public:
+  explicit ScanMatcher(ScanMatcherOptions options = {});
+  [[nodiscard]] const ScanMatcherOptions& options() const { return options_; }
+
+  /// Matches `scan` on `sub_map` around `predicted` (T_map_car) whose covariance sets the search spread.
+  ScanMatch match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
+                  const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const;
+
+ private:
+  ScanMatcherOptions options_;
+};
+
+}  // namespace perennial::matching

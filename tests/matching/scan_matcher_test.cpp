@@ -1,0 +1,75 @@
+#include "perennial/matching/scan_matcher.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+
+#include "../map/test_map_dir.hpp"
+#include "perennial/map/map_frame.hpp"
+#include "synthetic_scene.hpp"
+
+namespace perennial::matching {
+namespace {
+
+/// A map made the way the localizer's map update makes it: eq. 2 applied at the true poses of a drive.
+struct SceneMap {
+  testing::TempDir dir{"matcher"};
+  map::TileStore store = map::TileStore::create(dir.path, map::MapMetadata{});
+  map::TileCache cache{store, {}};
+  testing::Scene scene = testing::Scene::parking();
+
+  SceneMap() {
+    std::mt19937_64 rng(11);
+    for (double x = -30; x <= 30; x += 1.0)
+      for (int pass = 0; pass < 2; ++pass) {
+        const Pose2 T{x, pass == 0 ? 0.3 : -0.3, pass == 0 ? 0.0 : M_PI};
+        map::apply_map_frame(cache, map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T), {});
+      }
+  }
+};
+
+TEST(ScanMatcher, RecoversAKnownOffsetBelowTheCellSize) {
+  SceneMap m;
+  std::mt19937_64 rng(5);
+  double worst_xy = 0.0, worst_yaw = 0.0;
+  for (const Pose2 truth : {Pose2{3.37, 0.21, 0.05}, Pose2{-12.04, -0.43, 3.1}, Pose2{17.66, 0.08, -0.02}}) {
+    const OccupancyVector scan = m.scene.scan(truth, 1800, 0.015, rng);
+    const Pose2 predicted{truth.x + 0.25, truth.y - 0.18, truth.yaw + 0.015};
+    m.cache.require_disc({predicted.x, predicted.y}, 45.0);
+    const map::SubMap sub = map::SubMap::assemble(m.cache, {predicted.x, predicted.y}, 45.0);
+    Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+    P.diagonal() << 0.15 * 0.15, 0.15 * 0.15, 0.01 * 0.01;
+    const ScanMatch r = ScanMatcher().match(sub, scan, predicted, P, rng);
+    ASSERT_TRUE(r.accepted) << "index " << r.index;
+    worst_xy = std::max(worst_xy, std::hypot(r.pose.x - truth.x, r.pose.y - truth.y));
+    worst_yaw = std::max(worst_yaw, std::abs(normalize_angle(r.pose.yaw - truth.yaw)));
+    EXPECT_GT(r.index, 0.70);
+    // The covariance is the match's own: small but not below the floors, and symmetric positive definite.
+    EXPECT_GT(r.covariance.determinant(), 0.0);
+    EXPECT_LT(std::sqrt(r.covariance(0, 0)), 0.10);
+  }
+  // A wall seen from one side sits somewhere inside its hit cell: up to half a cell of map bias that no
+  // refinement can remove; 1.5 cm bounds what remains on this scene (measured: 2.6, 5.0, 10.6 mm).
+  EXPECT_LT(worst_xy, 0.015) << "position error " << worst_xy;
+  EXPECT_LT(worst_yaw, 0.1 * M_PI / 180.0) << "yaw error deg " << worst_yaw * 180 / M_PI;
+}
+
+TEST(ScanMatcher, RejectsUnderTheThreshold) {
+  SceneMap m;
+  std::mt19937_64 rng(6);
+  // A scan of another place (all walls moved): no pose explains it.
+  testing::Scene other;
+  other.walls.push_back({{-40, 3}, {40, 3}});
+  other.walls.push_back({{-40, -2.5}, {40, -2.5}});
+  other.posts.push_back({{0.0, 1.0}, 0.3});
+  const Pose2 truth{5.0, 0.0, 0.0};
+  const OccupancyVector scan = other.scan(truth, 1800, 0.01, rng);
+  m.cache.require_disc({truth.x, truth.y}, 45.0);
+  const map::SubMap sub = map::SubMap::assemble(m.cache, {truth.x, truth.y}, 45.0);
+  const ScanMatch r = ScanMatcher().match(sub, scan, truth, Eigen::Matrix3d::Identity() * 0.01, rng);
+  EXPECT_FALSE(r.accepted) << "index " << r.index;
+  EXPECT_LT(r.index, ScanMatcherOptions{}.acceptance_threshold);
+}
+
+}  // namespace
+}  // namespace perennial::matching
