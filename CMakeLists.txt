@@ -20,6 +20,7 @@ find_package(PNG REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
@@ -45,7 +46,7 @@ add_library(perennial::perennial ALIAS perennial)
 target_include_directories(perennial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(perennial
   PUBLIC Eigen3::Eigen fmt::fmt spdlog::spdlog Threads::Threads
-  PRIVATE perennial_flags yaml-cpp PNG::PNG PkgConfig::PCAP ${GeographicLib_LIBRARIES})
+  PRIVATE perennial_flags yaml-cpp PNG::PNG PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_include_directories(perennial PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION}")
 
