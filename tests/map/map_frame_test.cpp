@@ -22,7 +22,7 @@ std::uint8_t value_at(TileCache& cache, Vec2 p) {
 
 TEST(MapFrame, HitCellsOccupiedCrossedCellsFreeRestUnknown) {
   const TileGrid grid;
-  const MapFrame f = build_map_frame(grid, scan_of({{1.05f, 0.05f}}), Pose2{});
+  const MapFrame f = build_map_frame(grid, scan_of({{1.05f, 0.05f}}), Pose2{}, {0.0});
   EXPECT_EQ(f.origin, (CellIndex{0, 0}));
   EXPECT_EQ(f.width, 11);
   EXPECT_EQ(f.at(10, 0), FrameCell::kHit);
@@ -34,7 +34,7 @@ TEST(MapFrame, HitCellsOccupiedCrossedCellsFreeRestUnknown) {
 TEST(MapFrame, DiagonalRaysLeaveNoGapAndHitWinsOverCrossed) {
   const TileGrid grid;
   // The second ray crosses the first ray's hit cell: it stays a hit.
-  const MapFrame f = build_map_frame(grid, scan_of({{1.05f, 0.05f}, {2.05f, 0.05f}, {-2.0f, 3.03f}}), Pose2{});
+  const MapFrame f = build_map_frame(grid, scan_of({{1.05f, 0.05f}, {2.05f, 0.05f}, {-2.0f, 3.03f}}), Pose2{}, {0.0});
   EXPECT_EQ(f.at(static_cast<int>(10 - f.origin.x), static_cast<int>(0 - f.origin.y)), FrameCell::kHit);
   // The diagonal ray to (-2.0, 3.03): consecutive free cells are 4-connected from the sensor to the hit.
   std::size_t free_cells = 0;
@@ -43,20 +43,31 @@ TEST(MapFrame, DiagonalRaysLeaveNoGapAndHitWinsOverCrossed) {
   EXPECT_GE(free_cells, 20u + 30u + 10u);  // |dx| + |dy| cells for a 4-connected diagonal, plus the x rays
 }
 
+TEST(MapFrame, RaysFreeOnlyInsideTheHeightBandAndShortOfTheHit) {
+  const TileGrid grid;
+  OccupancyVector s = scan_of({{2.05f, 0.05f}});
+  s.free_from = {0.5f};  // the beam entered the band halfway: it passed over whatever stands before
+  const MapFrame f = build_map_frame(grid, s, Pose2{}, {0.15});
+  EXPECT_EQ(f.at(20, 0), FrameCell::kHit);
+  for (int x = 0; x < 10; ++x) EXPECT_EQ(f.at(x, 0), FrameCell::kUnknown) << x;
+  for (int x = 10; x < 18; ++x) EXPECT_EQ(f.at(x, 0), FrameCell::kFree) << x;
+  for (int x = 18; x < 20; ++x) EXPECT_EQ(f.at(x, 0), FrameCell::kUnknown) << x;  // within 0.15 m of the hit
+}
+
 TEST(MapUpdate, Equation2MovesEachObservedCellByDeltaOncePerScan) {
   testing::TempDir dir("update");
   TileStore store = TileStore::create(dir.path, MapMetadata{});
   TileCache cache(store, {});
   // Two points in the same cell must still add delta only once.
   const OccupancyVector scan = scan_of({{1.05f, 0.05f}, {1.07f, 0.02f}});
-  const MapUpdateStats s = apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}), {6, true});
+  const MapUpdateStats s = apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}, {0.0}), {6, true});
   EXPECT_EQ(s.hit_cells, 1u);
   EXPECT_EQ(s.free_cells, 10u);
   EXPECT_EQ(value_at(cache, {1.05, 0.05}), 56);
   EXPECT_EQ(value_at(cache, {0.55, 0.05}), 44);
   EXPECT_EQ(value_at(cache, {0.55, 0.25}), 50);  // not observed
   // Repeated scans saturate at the bounds of 0..100.
-  for (int i = 0; i < 20; ++i) apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}), {6, true});
+  for (int i = 0; i < 20; ++i) apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}, {0.0}), {6, true});
   EXPECT_EQ(value_at(cache, {1.05, 0.05}), 100);
   EXPECT_EQ(value_at(cache, {0.55, 0.05}), 0);
   cache.flush();
@@ -73,12 +84,12 @@ TEST(MapUpdate, FixedMaskCellsNeverChangeUnlessTheMaskIsIgnored) {
   t.fixed[t.index({10, 0})] = 1;  // the hit cell
   t.occupancy[t.index({10, 0})] = 30;
   const OccupancyVector scan = scan_of({{1.05f, 0.05f}});
-  const MapUpdateStats s = apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}), {6, true});
+  const MapUpdateStats s = apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}, {0.0}), {6, true});
   EXPECT_EQ(s.masked_cells, 2u);
   EXPECT_EQ(value_at(cache, {1.05, 0.05}), 30);
   EXPECT_EQ(value_at(cache, {0.55, 0.05}), 50);
   EXPECT_EQ(value_at(cache, {0.45, 0.05}), 44);
-  apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}), {6, false});
+  apply_map_frame(cache, build_map_frame(cache.grid(), scan, Pose2{}, {0.0}), {6, false});
   EXPECT_EQ(value_at(cache, {1.05, 0.05}), 36);
   EXPECT_EQ(value_at(cache, {0.55, 0.05}), 44);
 }
@@ -89,7 +100,7 @@ TEST(MapUpdate, WorksAcrossTileBordersAndNegativeCoordinates) {
   TileCache cache(store, {});
   const Pose2 T_map_car{0.3, -0.2, 3.0};  // facing roughly -x: the ray crosses from tile (0,-1) into (-1,-1)
   const OccupancyVector scan = scan_of({{2.0f, 0.0f}});
-  apply_map_frame(cache, build_map_frame(cache.grid(), scan, T_map_car), {});
+  apply_map_frame(cache, build_map_frame(cache.grid(), scan, T_map_car, {0.0}), {});
   const Vec2 hit = T_map_car.apply({2.0, 0.0});
   EXPECT_EQ(value_at(cache, hit), 56);
   EXPECT_EQ(value_at(cache, T_map_car.apply({1.0, 0.0})), 44);

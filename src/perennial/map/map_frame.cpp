@@ -44,16 +44,21 @@ void trace_free(MapFrame& f, double ax, double ay, double bx, double by) {
 
 }  // namespace
 
-MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car) {
+MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car,
+                         const MapFrameOptions& options) {
   MapFrame f;
   const Vec2 sensor = T_map_car.apply(scan.sensor_origin_car);
   std::vector<Vec2> hits;
+  std::vector<float> from;
   hits.reserve(scan.points.size());
+  const bool has_from = scan.free_from.size() == scan.points.size();
   double min_x = sensor.x, max_x = sensor.x, min_y = sensor.y, max_y = sensor.y;
-  for (const Point2f& p : scan.points) {
+  for (std::size_t i = 0; i < scan.points.size(); ++i) {
+    const Point2f& p = scan.points[i];
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     const Vec2 w = T_map_car.apply({p.x, p.y});
     hits.push_back(w);
+    from.push_back(has_from ? scan.free_from[i] : 0.0f);
     min_x = std::min(min_x, w.x);
     max_x = std::max(max_x, w.x);
     min_y = std::min(min_y, w.y);
@@ -73,8 +78,15 @@ MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, cons
     f.cells[static_cast<std::size_t>(c.y - lo.y) * f.width + (c.x - lo.x)] = FrameCell::kHit;
   }
   const double sx = sensor.x * inv - static_cast<double>(lo.x), sy = sensor.y * inv - static_cast<double>(lo.y);
-  for (const Vec2& w : hits)
-    trace_free(f, sx, sy, w.x * inv - static_cast<double>(lo.x), w.y * inv - static_cast<double>(lo.y));
+  const double margin_cells = options.free_margin_m * inv;
+  for (std::size_t i = 0; i < hits.size(); ++i) {
+    const double hx = hits[i].x * inv - static_cast<double>(lo.x), hy = hits[i].y * inv - static_cast<double>(lo.y);
+    const double dx = hx - sx, dy = hy - sy, len = std::hypot(dx, dy);
+    const double start = static_cast<double>(from[i]) * len, end = len - margin_cells;
+    if (end <= start || len <= 0.0) continue;
+    const double ux = dx / len, uy = dy / len;
+    trace_free(f, sx + ux * start, sy + uy * start, sx + ux * end, sy + uy * end);
+  }
   return f;
 }
 

@@ -42,8 +42,16 @@ struct MapUpdateStats {
   std::size_t masked_cells = 0;   ///< tile cells left alone because they are fixed
 };
 
-/// Builds the map frame of an occupancy vector seen from the car pose T_map_car.
-MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car);
+struct MapFrameOptions {
+  /// Cells this close to the hit are not freed by its ray: a ray grazing a wall crosses the wall's own
+  /// cells just before its hit, and freeing them would erase walls seen at a shallow angle [m].
+  double free_margin_m = 0.15;
+};
+
+/// Builds the map frame of an occupancy vector seen from the car pose T_map_car. Rays free cells from where
+/// the beam enters the height band (OccupancyVector::free_from) to free_margin_m before the hit.
+MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car,
+                         const MapFrameOptions& options = {});
 
 /// Applies eq. 2 to the tiles under the frame (loading them through the cache and marking them dirty).
 MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const MapUpdateOptions& options = {});

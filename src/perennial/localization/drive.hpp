@@ -1,0 +1,72 @@
+#pragma once
+// One localization drive end to end: a day folder (pcap + CAN + IMU + GPS [+ true pose]) localized on a
+// map folder, the map updated as the options say and written back atomically at the end, and the error
+// of every scan against the truth (the simulator's true pose, or the odometry+RTK filter on real days).
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perennial/evaluation/pose_error.hpp"
+#include "perennial/evaluation/statistics.hpp"
+#include "perennial/filter/gps_odometry_fusion.hpp"
+#include "perennial/localization/localizer.hpp"
+
+namespace perennial::localization {
+
+struct DriveOptions {
+  LocalizerOptions localizer;
+  std::optional<filter::TimedPose> initial_pose;  ///< else the RTK filter's pose at the first scan
+  filter::GpsFusionOptions ground_truth;           ///< the odometry+RTK filter (lever arm set from the day)
+  std::function<void(double done_fraction)> progress;  ///< called now and then (may be empty)
+};
+
+/// One row per scan, as errors.csv holds it.
+struct ScanRecord {
+  double stamp = 0.0;
+  Pose2 estimate;
+  std::optional<Pose2> truth;
+  evaluation::PoseError error;
+  double index = 0.0;
+  bool matched = false;
+  bool accepted = false;
+  bool map_updated = false;
+};
+
+struct DriveSummary {
+  std::string day;
+  std::string update_mode;
+  std::string truth_source;  ///< "simulator" (true_pose.csv) or "rtk_filter"
+  std::size_t scans = 0;
+  LocalizerCounters counters;
+  evaluation::Summary lateral;
+  evaluation::Summary longitudinal;
+  evaluation::Summary yaw_deg;
+  double max_abs_error_m = 0.0;  ///< largest position error norm
+  bool diverged = false;         ///< the error ever exceeded divergence_m
+  double drive_duration_s = 0.0;
+  double processing_s = 0.0;
+  double real_time_factor = 0.0;  ///< drive duration / processing time
+  double ground_truth_rms_m = -1.0;  ///< RTK filter vs simulator truth (simulated days), -1 if unknown
+  std::size_t pcap_packets_skipped = 0;
+  std::size_t pcap_gaps = 0;
+  std::size_t scans_time_backwards = 0;
+  std::vector<std::string> warnings;  ///< what was odd with the input and how it was handled
+  std::vector<std::pair<std::string, double>> stage_seconds;  ///< where the processing time went
+};
+
+struct DriveResult {
+  std::vector<ScanRecord> records;
+  DriveSummary summary;
+};
+
+/// Runs the drive. Throws InputError on unreadable input, naming the file; the map is then left as it
+/// was (tiles are only written at the end, atomically).
+DriveResult run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
+                      const DriveOptions& options);
+
+/// Writes trajectory.tum, errors.csv and summary.yaml into `out_dir` (created).
+void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result);
+
+}  // namespace perennial::localization

@@ -1,0 +1,77 @@
+// The RUN folder of a drive: trajectory.tum (evo reads it), errors.csv (a row per scan), summary.yaml.
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "perennial/evaluation/tum.hpp"
+#include "perennial/io/atomic_file.hpp"
+#include "perennial/localization/drive.hpp"
+
+namespace perennial::localization {
+namespace {
+
+void emit_summary(YAML::Emitter& out, const char* key, const evaluation::Summary& s) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "min" << YAML::Value << s.min
+      << YAML::Key << "max" << YAML::Value << s.max << YAML::Key << "mean" << YAML::Value << s.mean << YAML::Key
+      << "std" << YAML::Value << s.std << YAML::Key << "count" << YAML::Value << s.count << YAML::EndMap;
+}
+
+}  // namespace
+
+void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result) {
+  std::filesystem::create_directories(out_dir);
+  std::vector<filter::TimedPose> poses;
+  poses.reserve(result.records.size());
+  for (const auto& r : result.records) poses.push_back({r.stamp, r.estimate});
+  evaluation::write_tum_file(out_dir / "trajectory.tum", poses);
+
+  std::string csv =
+      "stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m,true_y_m,true_yaw_rad,lateral_m,longitudinal_m,yaw_error_rad,"
+      "matching_index,matched,accepted,map_updated\n";
+  for (const auto& r : result.records) {
+    const auto opt = [&](double v) { return r.truth ? fmt::format("{:.4f}", v) : std::string("nan"); };
+    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{}\n", r.stamp, r.estimate.x,
+                       r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0), opt(r.truth ? r.truth->y : 0),
+                       r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan", opt(r.error.lateral),
+                       opt(r.error.longitudinal), r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.index,
+                       int(r.matched), int(r.accepted), int(r.map_updated));
+  }
+  io::write_file_atomically(out_dir / "errors.csv", csv);
+
+  const DriveSummary& s = result.summary;
+  YAML::Emitter out;
+  out.SetDoublePrecision(6);
+  out << YAML::BeginMap;
+  out << YAML::Key << "day" << YAML::Value << s.day;
+  out << YAML::Key << "update" << YAML::Value << s.update_mode;
+  out << YAML::Key << "truth" << YAML::Value << s.truth_source;
+  emit_summary(out, "lateral_m", s.lateral);
+  emit_summary(out, "longitudinal_m", s.longitudinal);
+  emit_summary(out, "yaw_deg", s.yaw_deg);
+  out << YAML::Key << "max_abs_error_m" << YAML::Value << s.max_abs_error_m;
+  out << YAML::Key << "diverged" << YAML::Value << s.diverged;
+  out << YAML::Key << "scans" << YAML::Value << s.scans;
+  out << YAML::Key << "matches" << YAML::Value << s.counters.matches;
+  out << YAML::Key << "matches_accepted" << YAML::Value << s.counters.accepted;
+  out << YAML::Key << "matches_rejected" << YAML::Value << (s.counters.matches - s.counters.accepted);
+  out << YAML::Key << "rejected_under_threshold" << YAML::Value << s.counters.rejected_threshold;
+  out << YAML::Key << "rejected_by_gate" << YAML::Value << s.counters.rejected_gate;
+  out << YAML::Key << "longest_rejection_run" << YAML::Value << s.counters.longest_rejection_run;
+  out << YAML::Key << "map_updates" << YAML::Value << s.counters.map_updates;
+  out << YAML::Key << "map_cells_changed" << YAML::Value << s.counters.cells_changed;
+  out << YAML::Key << "drive_duration_s" << YAML::Value << s.drive_duration_s;
+  out << YAML::Key << "time_taken_s" << YAML::Value << s.processing_s;
+  out << YAML::Key << "real_time_factor" << YAML::Value << s.real_time_factor;
+  if (s.ground_truth_rms_m >= 0) out << YAML::Key << "rtk_filter_rms_vs_truth_m" << YAML::Value << s.ground_truth_rms_m;
+  out << YAML::Key << "stage_seconds" << YAML::Value << YAML::BeginMap;
+  for (const auto& [stage, seconds] : s.stage_seconds) out << YAML::Key << stage << YAML::Value << seconds;
+  out << YAML::EndMap;
+  out << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;
+  for (const auto& w : s.warnings) out << w;
+  out << YAML::EndSeq << YAML::EndMap;
+  io::write_file_atomically(out_dir / "summary.yaml", std::string_view(out.c_str(), out.size()) );
+}
+
+}  // namespace perennial::localization

@@ -1,0 +1,36 @@
+#include "perennial/localization/localizer_options.hpp"
+
+#include <fmt/format.h>
+
+#include "perennial/core/error.hpp"
+
+namespace perennial::localization {
+
+const char* to_string(UpdateMode mode) {
+  switch (mode) {
+    case UpdateMode::kNone: return "none";
+    case UpdateMode::kAll: return "all";
+    case UpdateMode::kMasked: return "masked";
+  }
+  return "?";
+}
+
+UpdateMode parse_update_mode(const std::string& text) {
+  if (text == "none") return UpdateMode::kNone;
+  if (text == "all") return UpdateMode::kAll;
+  if (text == "masked") return UpdateMode::kMasked;
+  throw OptionsError(fmt::format("update mode '{}' is not one of none, all, masked", text));
+}
+
+void LocalizerOptions::validate() const {
+  if (!(match_every_m > 0.0) || !(match_every_s > 0.0)) throw OptionsError("match_every_m and match_every_s must be > 0");
+  if (!(update_every_m > 0.0)) throw OptionsError("update_every_m must be > 0");
+  if (!(max_point_range_m > 1.0)) throw OptionsError("max_point_range_m must be > 1 m");
+  if (alpha_masked < 0.0) throw OptionsError("alpha_masked must be >= 0");
+  if (map_update.delta < 0 || map_update.delta > 100) throw OptionsError("map update delta must be in 0..100");
+  matcher.validate();
+  filter.validate();
+  odometry.validate();
+}
+
+}  // namespace perennial::localization

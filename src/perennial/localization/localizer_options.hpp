@@ -1,0 +1,52 @@
+#pragma once
+// Options of one localization drive (paper section V), one struct per component, defaults from the paper
+// where it gives them (update every 5 m with delta 6) and documented choices elsewhere.
+#include <cstdint>
+#include <optional>
+
+#include "perennial/filter/odometry.hpp"
+#include "perennial/filter/pose_filter.hpp"
+#include "perennial/map/map_frame.hpp"
+#include "perennial/map/tile_cache.hpp"
+#include "perennial/matching/scan_matcher.hpp"
+#include "perennial/sensor/occupancy_vector_builder.hpp"
+
+namespace perennial::localization {
+
+/// The paper's three cases: 1 no update, 2 update without mask, 3 update except the fixed mask.
+enum class UpdateMode : std::uint8_t { kNone, kAll, kMasked };
+
+const char* to_string(UpdateMode mode);
+/// Parses "none", "all" or "masked"; throws OptionsError otherwise.
+UpdateMode parse_update_mode(const std::string& text);
+
+struct LocalizerOptions {
+  UpdateMode update = UpdateMode::kMasked;
+  double alpha_masked = 4.0;         ///< eq. 1 alpha in masked mode (the paper: alpha > 1; 0 otherwise)
+  double match_every_m = 1.0;        ///< match after this distance travelled ...
+  double match_every_s = 0.5;        ///< ... or this time elapsed, whichever first (paper section V)
+  double update_every_m = 5.0;       ///< map update period (paper: 5 m)
+  map::MapUpdateOptions map_update;  ///< delta = 6 (paper)
+  double max_point_range_m = 40.0;   ///< points farther than this are not matched (sparse, blurred)
+  double submap_margin_m = 3.0;      ///< sub-map radius = max_point_range_m + margin
+  std::size_t max_points = 6000;     ///< occupancy vector thinned to at most this many points (0: all)
+  double divergence_m = 1.0;         ///< "diverged" when the position error ever exceeds this [m]
+  /// Of the initial pose: the RTK filter at the first scan can be tens of cm off while it converges.
+  Eigen::Matrix3d initial_covariance = Eigen::Vector3d(0.30 * 0.30, 0.30 * 0.30, 0.035 * 0.035).asDiagonal();
+  /// After this many consecutive matches refused by the filter's gate the gate yields once: a filter that
+  /// refuses every match can never recover from its own error.
+  std::size_t gate_yield_after = 5;
+  std::uint64_t seed = 1;            ///< the matcher's random poses
+  matching::ScanMatcherOptions matcher;
+  filter::PoseFilterOptions filter = [] {
+    filter::PoseFilterOptions f;
+    f.gate_probability = 0.999;  // a match far outside the filter's belief is an outlier, not a correction
+    return f;
+  }();
+  filter::OdometryOptions odometry;
+  sensor::OccupancyVectorOptions occupancy;
+  map::TileCacheOptions cache;
+  void validate() const;
+};
+
+}  // namespace perennial::localization

@@ -1,0 +1,37 @@
+#pragma once
+// A decoded LiDAR return and a revolution (one 360 deg sweep) of them, in the sensor frame.
+// Sensor frame (ROS / Velodyne driver convention): x forward (away from the cable), y left, z up [m].
+// Azimuth is the Velodyne one: 0 along +x, increasing clockwise seen from above, so
+// x = d cos(el) cos(az), y = -d cos(el) sin(az), z = d sin(el) (without per-laser offsets).
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace perennial::sensor {
+
+/// Which return a point is (bit mask: a dual-return point seen as both last and strongest has both bits).
+enum class ReturnType : std::uint8_t { kStrongest = 1, kLast = 2, kLastAndStrongest = 3 };
+
+struct LidarPoint {
+  float x = 0.0f, y = 0.0f, z = 0.0f;  ///< sensor frame [m]
+  float distance = 0.0f;               ///< corrected range [m]
+  float azimuth = 0.0f;                ///< [rad] in [0, 2 pi), Velodyne convention (clockwise from +x)
+  float elevation = 0.0f;              ///< [rad], positive up
+  double time = 0.0;                   ///< absolute UNIX time of the firing [s]
+  std::uint8_t intensity = 0;          ///< calibrated reflectivity 0..255
+  std::uint8_t laser_id = 0;           ///< channel in firing order 0..15
+  std::uint8_t ring = 0;               ///< beam index by elevation, 0 = lowest
+  ReturnType return_type = ReturnType::kStrongest;
+};
+
+struct LidarRevolution {
+  std::size_t index = 0;           ///< 0-based count in the recording
+  std::vector<LidarPoint> points;  ///< in firing order
+  double start_time = 0.0;         ///< time of the first firing sequence [s]
+  double end_time = 0.0;           ///< time of the last firing sequence [s]
+  /// True when the sweep began and ended at the cut angle with no packet gap inside it (the first and
+  /// last sweeps of a recording are usually partial).
+  bool complete = false;
+};
+
+}  // namespace perennial::sensor

@@ -1,0 +1,45 @@
+#pragma once
+// Reads the UDP datagrams of a pcap file (libpcap): Ethernet (with or without an 802.1Q tag),
+// Linux cooked (SLL and SLL2) and raw IPv4 link layers. Anything that is not an unfragmented IPv4/UDP
+// datagram is skipped and counted.
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <span>
+
+namespace perennial::sensor {
+
+struct UdpDatagram {
+  std::size_t record = 0;        ///< 1-based record number in the file (the "packet number" of error messages)
+  double record_time_s = 0.0;    ///< pcap capture time, UNIX seconds
+  std::uint16_t src_port = 0;
+  std::uint16_t dst_port = 0;
+  std::span<const std::uint8_t> payload;  ///< valid until the next call to next(); only the captured bytes
+};
+
+class PcapUdpReader {
+ public:
+  /// Throws perennial::InputError naming the file when it cannot be opened or its link type is unsupported.
+  explicit PcapUdpReader(const std::filesystem::path& file);
+  ~PcapUdpReader();
+  PcapUdpReader(const PcapUdpReader&) = delete;
+  PcapUdpReader& operator=(const PcapUdpReader&) = delete;
+
+  /// The next UDP datagram, std::nullopt at the end of the file. Throws perennial::InputError with the
+  /// file and record number when the file is cut inside a record.
+  std::optional<UdpDatagram> next();
+
+  [[nodiscard]] std::size_t records_read() const { return records_; }
+  [[nodiscard]] std::size_t non_udp_records() const { return non_udp_; }
+  [[nodiscard]] const std::filesystem::path& file() const { return file_; }
+
+ private:
+  void* pcap_ = nullptr;  // pcap_t*, opaque so libpcap stays a private dependency
+  int link_type_ = 0;
+  std::size_t records_ = 0;
+  std::size_t non_udp_ = 0;
+  std::filesystem::path file_;
+};
+
+}  // namespace perennial::sensor

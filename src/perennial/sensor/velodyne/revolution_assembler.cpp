@@ -1,0 +1,48 @@
+#include "perennial/sensor/velodyne/revolution_assembler.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include "perennial/core/error.hpp"
+
+namespace perennial::sensor {
+
+RevolutionAssembler::RevolutionAssembler(double cut_angle_deg) : cut_rad_(cut_angle_deg * std::numbers::pi / 180.0) {
+  if (!(cut_angle_deg >= 0.0 && cut_angle_deg < 360.0)) throw OptionsError("revolution cut angle must be in [0, 360) deg");
+}
+
+void RevolutionAssembler::add(const std::vector<LidarPoint>& points, const std::vector<SequenceStart>& sequences,
+                              std::vector<LidarRevolution>& done) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  for (std::size_t s = 0; s < sequences.size(); ++s) {
+    double rel = std::fmod(sequences[s].azimuth_rad - cut_rad_ + kTwoPi, kTwoPi);
+    // A wrap is a jump back by most of a turn; small backward jitter is not a new sweep.
+    if (has_sequence_ && rel < previous_rel_ - std::numbers::pi) close(true, done);
+    if (!has_sequence_) current_.start_time = sequences[s].time;
+    current_.end_time = sequences[s].time;
+    has_sequence_ = true;
+    previous_rel_ = rel;
+    const std::size_t end = s + 1 < sequences.size() ? sequences[s + 1].first_point : points.size();
+    current_.points.insert(current_.points.end(), points.begin() + sequences[s].first_point, points.begin() + end);
+  }
+}
+
+void RevolutionAssembler::interrupt(std::vector<LidarRevolution>& done) {
+  if (has_sequence_) close(false, done);
+  started_at_cut_ = false;
+}
+
+void RevolutionAssembler::finish(std::vector<LidarRevolution>& done) { interrupt(done); }
+
+void RevolutionAssembler::close(bool reached_cut, std::vector<LidarRevolution>& done) {
+  current_.index = next_index_++;
+  current_.complete = started_at_cut_ && reached_cut;
+  const std::size_t reserve = current_.points.size();
+  done.push_back(std::move(current_));
+  current_ = {};
+  current_.points.reserve(reserve);
+  has_sequence_ = false;
+  started_at_cut_ = reached_cut;
+}
+
+}  // namespace perennial::sensor

@@ -1,0 +1,136 @@
+#include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+
+#include "perennial/core/error.hpp"
+
+namespace perennial::sensor {
+
+double vlp16_packet_time(std::uint32_t us_past_hour, double record_time_s) {
+  const double hour = std::floor(record_time_s / 3600.0) * 3600.0;
+  double t = hour + static_cast<double>(us_past_hour) * 1e-6;
+  if (t - record_time_s > 1800.0) t -= 3600.0;
+  if (record_time_s - t > 1800.0) t += 3600.0;
+  return t;
+}
+
+Vlp16PcapReader::Vlp16PcapReader(const std::filesystem::path& file, const Vlp16PcapOptions& options)
+    : file_(file), options_(options), udp_(file), decoder_(options.decoder), assembler_(options.cut_angle_deg) {
+  if (!(options.max_gap_s > 0.0)) throw OptionsError("Vlp16PcapOptions::max_gap_s must be positive");
+  points_.reserve(800);
+  sequences_.reserve(vlp16::kSequencesPerPacket);
+}
+
+void Vlp16PcapReader::skip(std::size_t& counter, unsigned kind, const std::string& what, const UdpDatagram& d) {
+  if (options_.strict) throw InputError(fmt::format("{}: packet {}: {}", file_.string(), d.record, what));
+  ++counter;
+  const unsigned bit = 1u << kind;  // one log line per kind
+  if ((warned_ & bit) == 0) {
+    warned_ |= bit;
+    spdlog::warn("{}: packet {}: {}; skipping such packets (counted in the summary)", file_.string(), d.record, what);
+  }
+}
+
+double Vlp16PcapReader::packet_time(std::uint32_t us_past_hour, double record_time_s) {
+  if (options_.time_source == TimeSource::kSensor) {
+    const double t = vlp16_packet_time(us_past_hour, record_time_s);
+    if (!previous_time_ && std::abs(t - record_time_s) > options_.clock_warning_s)
+      spdlog::warn("{}: the sensor clock is {:.3f} s off the recorder's (not GPS-synchronized?); "
+                   "TimeSource::kRecorder aligns it", file_.string(), t - record_time_s);
+    return t;
+  }
+  // Unwrap the hourly counter: a drop of more than half an hour is the next hour.
+  double sensor_s = static_cast<double>(us_past_hour) * 1e-6;
+  if (previous_sensor_s_) {
+    const double hours = std::round((*previous_sensor_s_ - sensor_s) / 3600.0);
+    sensor_s += 3600.0 * hours;
+  } else {
+    recorder_offset_s_ = record_time_s - sensor_s;
+  }
+  previous_sensor_s_ = sensor_s;
+  return sensor_s + recorder_offset_s_;
+}
+
+bool Vlp16PcapReader::read_packet() {
+  for (;;) {
+    const std::optional<UdpDatagram> d = udp_.next();
+    stats_.records = udp_.records_read();
+    stats_.non_udp = udp_.non_udp_records();
+    if (!d) return false;
+    if (d->dst_port != options_.data_port) {
+      ++stats_.other_port;
+      continue;
+    }
+    const PacketStatus status = decoder_.check(d->payload);
+    switch (status) {
+      case PacketStatus::kOk: break;
+      case PacketStatus::kWrongSize:
+        skip(stats_.wrong_size, 0, "payload is not 1206 bytes (not a VLP-16 data packet)", *d);
+        continue;
+      case PacketStatus::kOtherModel: {
+        skip(stats_.other_model, 1, fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", d->payload[vlp16::kFactoryOffset]), *d);
+        continue;
+      }
+      case PacketStatus::kReturnModeMismatch:
+        throw InputError(fmt::format("{}: packet {}: recorded in return mode 0x{:02x}, which cannot give the requested returns",
+                                     file_.string(), d->record, d->payload[vlp16::kReturnModeOffset]));
+      default:
+        skip(stats_.malformed, 2, describe(status), *d);
+        continue;
+    }
+    const std::uint32_t us = Vlp16Decoder::packet_us_past_hour(d->payload);
+    if (us >= 3'600'000'000u) {
+      skip(stats_.malformed, 2, "timestamp is more than an hour", *d);
+      continue;
+    }
+    const double t = packet_time(us, d->record_time_s);
+    if (previous_time_) {
+      const double dt = t - *previous_time_;
+      if (dt <= 0.0) {
+        skip(stats_.time_backwards, 3, fmt::format("time goes back by {:.6f} s", -dt), *d);
+        continue;
+      }
+      if (dt > options_.max_gap_s) {
+        ++stats_.gaps;
+        spdlog::warn("{}: packet {}: {:.6f} s gap in the data; the sweep in progress is incomplete", file_.string(), d->record, dt);
+        assembler_.interrupt(ready_);
+      }
+    }
+    previous_time_ = t;
+    points_.clear();
+    sequences_.clear();
+    decoder_.decode(d->payload, t, points_, &sequences_);
+    ++stats_.data_packets;
+    stats_.points += points_.size();
+    assembler_.add(points_, sequences_, ready_);
+    return true;
+  }
+}
+
+std::optional<LidarRevolution> Vlp16PcapReader::next() {
+  while (ready_next_ >= ready_.size()) {
+    ready_.clear();
+    ready_next_ = 0;
+    if (finished_) return std::nullopt;
+    if (!read_packet()) {
+      assembler_.finish(ready_);
+      finished_ = true;
+    }
+  }
+  ++stats_.revolutions;
+  return std::move(ready_[ready_next_++]);
+}
+
+std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file, const Vlp16PcapOptions& options,
+                                             Vlp16PcapStats* stats) {
+  Vlp16PcapReader reader(file, options);
+  std::vector<LidarRevolution> out;
+  while (auto rev = reader.next()) out.push_back(std::move(*rev));
+  if (stats != nullptr) *stats = reader.stats();
+  return out;
+}
+
+}  // namespace perennial::sensor
