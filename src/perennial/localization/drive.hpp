@@ -11,6 +11,7 @@
 #include "perennial/evaluation/pose_error.hpp"
 #include "perennial/evaluation/statistics.hpp"
 #include "perennial/filter/gps_odometry_fusion.hpp"
+#include "perennial/localization/day_inputs.hpp"
 #include "perennial/localization/localizer.hpp"
 
 namespace perennial::localization {
@@ -65,6 +66,8 @@ struct DriveResult {
 /// was (tiles are only written at the end, atomically).
 DriveResult run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
                       const DriveOptions& options);
+/// The same on a day already read and decoded (the processing time includes the inputs' own).
+DriveResult localize_day(const DayInputs& inputs, const std::filesystem::path& map_dir, const DriveOptions& options);
 
 /// Writes trajectory.tum, errors.csv and summary.yaml into `out_dir` (created).
 void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result);

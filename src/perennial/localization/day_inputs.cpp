@@ -1,0 +1,126 @@
+#include "perennial/localization/day_inputs.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "perennial/core/error.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
+#include "perennial/sensor/occupancy_vector_builder.hpp"
+#include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
+
+namespace perennial::localization {
+namespace {
+
+Eigen::Isometry3d to_isometry(const sensor::Extrinsics& e) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(e.x, e.y, e.z);
+  return T;
+}
+
+filter::Trajectory true_trajectory(const std::vector<sensor::TruePose>& rows) {
+  std::vector<filter::TimedPose> poses;
+  poses.reserve(rows.size());
+  for (const auto& r : rows)
+    if (poses.empty() || r.stamp > poses.back().stamp) poses.push_back({r.stamp, Pose2{r.x, r.y, r.yaw}});
+  return filter::Trajectory(std::move(poses));
+}
+
+}  // namespace
+
+DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,
+                          const filter::GpsFusionOptions& ground_truth) {
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  options.validate();
+  const sensor::DayDataset day = sensor::load_day_dataset(day_dir);
+  const sensor::DayRecordings rec = sensor::load_day_recordings(day);
+  if (rec.wheel_speeds.empty())
+    throw InputError(fmt::format("{}: no wheel speeds: cannot predict", day.files.wheel_speeds.string()));
+  DayInputs in;
+  in.directory = day_dir;
+  in.name = day_dir.filename().string();
+
+  // Odometry (prediction) and the odometry+RTK filter (ground truth of a real drive, initial pose).
+  filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.odometry);
+  if (odo.steps.empty()) throw InputError(fmt::format("{}: odometry is empty", day.files.wheel_speeds.string()));
+  const filter::Trajectory odom_trajectory(odo.poses);
+  for (const auto& g : odo.report.wheel_gaps)
+    in.warnings.push_back(fmt::format("wheel speeds: gap of {:.2f} s at t={:.3f}: integrated across", g.duration(), g.start));
+  if (!rec.gps.empty()) {
+    filter::GpsFusionOptions g = ground_truth;
+    g.odometry = options.odometry;
+    g.lever_arm_car = {day.gps_antenna_car_m.x, day.gps_antenna_car_m.y};
+    try {
+      const filter::GpsFusionResult r = filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, day.georeference(), g);
+      in.rtk = r.trajectory;
+      for (const auto& d : r.report.dropouts)
+        in.warnings.push_back(fmt::format("GPS: no usable fix for {:.1f} s from t={:.3f}", d.duration(), d.start));
+    } catch (const InputError& e) {
+      in.warnings.push_back(fmt::format("RTK filter unavailable: {}", e.what()));
+    }
+  }
+  if (!rec.true_pose.empty()) {
+    in.truth = true_trajectory(rec.true_pose);
+    in.truth_source = "simulator";
+    if (in.rtk) {
+      double sum = 0.0;
+      std::size_t n = 0;
+      for (std::size_t i = 0; i < in.rtk->size(); i += 10)
+        if (const auto t = in.truth->at((*in.rtk)[i].stamp)) {
+          sum += std::pow((*in.rtk)[i].pose.x - t->x, 2) + std::pow((*in.rtk)[i].pose.y - t->y, 2);
+          ++n;
+        }
+      if (n > 0) in.rtk_rms_vs_truth_m = std::sqrt(sum / static_cast<double>(n));
+    }
+  } else if (in.rtk) {
+    in.truth = in.rtk;
+    in.truth_source = "rtk_filter";
+  } else {
+    in.truth_source = "none";
+  }
+  const auto t1 = Clock::now();
+  in.read_seconds = std::chrono::duration<double>(t1 - t0).count();
+
+  // Every revolution's occupancy vector, motion-compensated with the odometry.
+  sensor::Vlp16PcapReader reader(day.files.lidar_pcap);
+  sensor::OccupancyVectorOptions ov = options.occupancy;
+  ov.max_range_m = std::min({ov.max_range_m, day.sensors.lidar_max_range_m, options.max_point_range_m});
+  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (with 0.2 m of margin)
+    ov.ego_min_x_m = -day.vehicle.rear_overhang_m - 0.2;
+    ov.ego_max_x_m = day.vehicle.length_m - day.vehicle.rear_overhang_m + 0.2;
+    ov.ego_half_width_m = 0.5 * day.vehicle.width_m + 0.2;
+  }
+  const sensor::OccupancyVectorBuilder builder(ov, to_isometry(day.T_car_lidar));
+  const auto pose_at = [&](double t) { return *odom_trajectory.at(t, filter::Extrapolation::kClamp); };
+  const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
+  while (auto revolution = reader.next()) {
+    if (revolution->points.empty()) continue;
+    const double stamp = builder.reference_time(*revolution);
+    if (stamp < t_begin || stamp > t_end) continue;  // no odometry to predict with
+    if (!in.scans.empty() && stamp <= in.scans.back().stamp) {
+      ++in.scans_time_backwards;  // a sweep older than the previous one: the filter cannot go back
+      continue;
+    }
+    in.scans.push_back(builder.build(*revolution, pose_at));
+  }
+  in.pcap_packets_skipped = reader.stats().skipped();
+  in.pcap_gaps = reader.stats().gaps;
+  if (in.pcap_gaps > 0) in.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", in.pcap_gaps));
+  if (in.pcap_packets_skipped > 0) in.warnings.push_back(fmt::format("lidar: {} packets skipped", in.pcap_packets_skipped));
+  if (in.scans_time_backwards > 0)
+    in.warnings.push_back(fmt::format("lidar: {} sweeps older than the previous one skipped", in.scans_time_backwards));
+  if (in.scans.empty())
+    throw InputError(fmt::format("{}: no LiDAR revolution overlaps the odometry", day.files.lidar_pcap.string()));
+  in.odometry = std::move(odo.steps);
+  in.decode_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  return in;
+}
+
+}  // namespace perennial::localization
