@@ -48,7 +48,8 @@ target_link_libraries(perennial
   PUBLIC Eigen3::Eigen fmt::fmt spdlog::spdlog Threads::Threads
   PRIVATE perennial_flags yaml-cpp PNG::PNG PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_include_directories(perennial PRIVATE ${GeographicLib_INCLUDE_DIRS})
-target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION}"
+                                   PRIVATE PERENNIAL_SHARE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/share/perennial")
 
 # The thin CLI: each subcommand in its own file, registered at start-up.
 file(GLOB PERENNIAL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/perennial/*.cpp)

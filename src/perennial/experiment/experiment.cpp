@@ -1,0 +1,192 @@
+#include "perennial/experiment/experiment.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <future>
+#include <map>
+#include <mutex>
+
+#include "perennial/core/error.hpp"
+#include "perennial/map/fixed_mask.hpp"
+#include "perennial/map/map_summary.hpp"
+#include "perennial/simulation/simulator.hpp"
+#include "perennial/simulation/world.hpp"
+#include "perennial/simulation/world_io.hpp"
+
+namespace perennial::experiment {
+namespace fs = std::filesystem;
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+const char* case_update(int c) { return c == 1 ? "none" : (c == 2 ? "all" : "masked"); }
+
+/// Occupancy share per day from a campaign manifest, if it matches what is asked.
+std::optional<std::vector<double>> reusable_campaign(const fs::path& sim_dir, const ExperimentOptions& o,
+                                                     const std::string& world_name) {
+  const fs::path manifest = sim_dir / "manifest.yaml";
+  if (!o.reuse_simulation || !fs::exists(manifest)) return std::nullopt;
+  try {
+    const YAML::Node m = YAML::LoadFile(manifest.string());
+    if (m["seed"].as<std::uint64_t>() != o.seed || m["days"].as<int>() < o.days ||
+        m["world_name"].as<std::string>() != world_name)
+      return std::nullopt;
+    if (o.route_length_m > 0.0) return std::nullopt;  // short test drives are never reused
+    std::vector<double> occupancy;
+    for (const auto& d : m["day_list"]) {
+      if (!fs::exists(sim_dir / d["folder"].as<std::string>() / "dataset.yaml")) return std::nullopt;
+      occupancy.push_back(d["occupancy_share"].as<double>());
+    }
+    if (static_cast<int>(occupancy.size()) < o.days) return std::nullopt;
+    occupancy.resize(static_cast<std::size_t>(o.days));
+    return occupancy;
+  } catch (const YAML::Exception&) {
+    return std::nullopt;
+  }
+}
+
+void copy_map(const fs::path& from, const fs::path& to) {
+  fs::remove_all(to);
+  fs::create_directories(to.parent_path());
+  fs::copy(from, to, fs::copy_options::recursive);
+}
+
+}  // namespace
+
+void ExperimentOptions::validate() const {
+  if (days < 1) throw OptionsError("experiment: --days must be >= 1");
+  if (cases.empty()) throw OptionsError("experiment: no case to run");
+  for (int c : cases)
+    if (c < 1 || c > 3) throw OptionsError(fmt::format("experiment: case {} is not 1, 2 or 3", c));
+  if (threads < 1) throw OptionsError("experiment: --threads must be >= 1");
+  localizer.validate();
+}
+
+ExperimentResult run_experiment(const ExperimentOptions& o) {
+  o.validate();
+  const auto log = [&](const std::string& line) {
+    if (o.log) o.log(line);
+  };
+  ExperimentResult result;
+  const auto t_all = Clock::now();
+  fs::create_directories(o.out);
+
+  // 1. The days: simulated, or reused when the campaign on disk is the same.
+  const simulation::World world = o.world ? simulation::read_world_yaml(*o.world) : simulation::default_world();
+  const fs::path sim_dir = o.out / "sim";
+  auto t = Clock::now();
+  std::vector<double> occupancy;
+  if (auto reused = reusable_campaign(sim_dir, o, world.name)) {
+    occupancy = *reused;
+    log(fmt::format("reusing the {} simulated days in {}", o.days, sim_dir.string()));
+  } else {
+    simulation::SimulationOptions so;
+    so.days = o.days;
+    so.seed = o.seed;
+    so.threads = o.threads;
+    so.max_route_length_m = o.route_length_m;
+    so.on_day_done = [&](const simulation::DayReport& r, int done, int total) {
+      log(fmt::format("simulated {} ({}/{}): {} parked, {:.0f} % full, {:.0f} m", r.folder, done, total, r.parked,
+                      100.0 * r.occupancy, r.distance_m));
+    };
+    for (const auto& r : simulation::simulate_campaign(world, so, sim_dir)) occupancy.push_back(r.occupancy);
+  }
+  result.stages.push_back({"simulation", seconds_since(t)});
+  const auto day_dir = [&](int d) { return sim_dir / fmt::format("day-{:02d}", d); };
+
+  // 2. The map of day 1 (paper section IV), and each case's copy; case 3 gets the hand-drawn mask.
+  t = Clock::now();
+  const fs::path maps = o.out / "maps";
+  const fs::path base = maps / "day1";
+  fs::remove_all(base);
+  const mapping::BuildMapReport built = mapping::build_map_from_day(day_dir(1), base, o.build);
+  log(fmt::format("built the day-1 map: {} tiles in {:.1f} s", built.tiles, built.seconds));
+  result.stages.push_back({"map building (day 1)", seconds_since(t)});
+  t = Clock::now();
+  std::map<int, fs::path> case_map;
+  for (int c : o.cases) {
+    case_map[c] = maps / fmt::format("case{}", c);
+    copy_map(base, case_map[c]);
+    if (c == 3) {
+      const map::TileStore store = map::TileStore::open(case_map[c]);
+      map::MaskRasterOptions mo;
+      mo.grow_m = o.mask_grow_m;
+      const auto s = map::rasterize_mask(
+          store, map::read_mask_geojson(sim_dir / "world" / "fixed_structures.geojson", store.metadata().georeference), mo);
+      log(fmt::format("case 3 mask: {} fixed-structure shapes, {} cells", s.shapes, s.fixed_cells));
+    }
+  }
+  const map::MapSummary extent_summary = map::summarize_map(map::TileStore::open(base));
+  if (!extent_summary.extent) throw InputError(fmt::format("{}: the day-1 map is empty", base.string()));
+  const map::CellRect extent = *extent_summary.extent;
+  result.stages.push_back({"case maps and mask", seconds_since(t)});
+
+  // 3. Day after day: the day is decoded once (the next one while this one is localized); the cases run
+  // in parallel, each on its own map.
+  double decode_s = 0.0, localize_s = 0.0, png_s = 0.0;
+  std::map<int, std::vector<CaseDay>> per_case;
+  const auto load = [&](int d) { return localization::load_day_inputs(day_dir(d), o.localizer); };
+  std::future<localization::DayInputs> next = std::async(std::launch::async, load, 1);
+  for (int d = 1; d <= o.days; ++d) {
+    auto td = Clock::now();
+    const localization::DayInputs inputs = next.get();
+    decode_s += seconds_since(td);
+    if (d < o.days) next = std::async(std::launch::async, load, d + 1);
+    td = Clock::now();
+    std::vector<std::future<CaseDay>> runs;
+    for (int c : o.cases) {
+      runs.push_back(std::async(std::launch::async, [&, c] {
+        localization::DriveOptions drive;
+        drive.localizer = o.localizer;
+        drive.localizer.update = localization::parse_update_mode(case_update(c));
+        CaseDay row;
+        row.case_id = c;
+        row.day = d;
+        row.occupancy = occupancy[static_cast<std::size_t>(d - 1)];
+        const localization::DriveResult r = localization::localize_day(inputs, case_map[c], drive);
+        row.summary = r.summary;
+        row.run_dir = o.out / "runs" / fmt::format("case{}", c) / fmt::format("day-{:02d}", d);
+        localization::write_drive_outputs(row.run_dir, r);
+        return row;
+      }));
+    }
+    std::vector<CaseDay> today;
+    for (auto& f : runs) today.push_back(f.get());
+    localize_s += seconds_since(td);
+    td = Clock::now();
+    for (CaseDay& row : today) {
+      row.map_png = maps / fmt::format("case{}", row.case_id) / "png" / fmt::format("day-{:02d}.png", d);
+      fs::create_directories(row.map_png.parent_path());
+      io::write_rgb_png(row.map_png, map::render_mosaic(map::TileStore::open(case_map[row.case_id]), extent, {row.case_id == 3, 2}));
+    }
+    png_s += seconds_since(td);
+    std::string line = fmt::format("day {:2d}/{} ({:3.0f} % full):", d, o.days, 100.0 * occupancy[static_cast<std::size_t>(d - 1)]);
+    for (const CaseDay& row : today)
+      line += fmt::format("  case {} lat std {:5.1f} cm{}", row.case_id, 100.0 * row.summary.lateral.std,
+                          row.summary.diverged ? " DIVERGED" : "");
+    const double elapsed = seconds_since(t_all);
+    line += fmt::format("  [{:.0f} s, ~{:.0f} s left]", elapsed, elapsed / d * (o.days - d) * 0.8);
+    log(line);
+    for (CaseDay& row : today) per_case[row.case_id].push_back(std::move(row));
+  }
+  result.stages.push_back({"read pcap and occupancy vectors (overlapped)", decode_s});
+  result.stages.push_back({"localization and map update, all cases", localize_s});
+  result.stages.push_back({"map images", png_s});
+  for (int c : o.cases)
+    for (CaseDay& row : per_case[c]) result.rows.push_back(std::move(row));
+
+  // 4. Outputs.
+  t = Clock::now();
+  result.summary_csv = o.out / "summary.csv";
+  write_summary_csv(result.summary_csv, result.rows);
+  result.findings = compare_with_paper(result.rows);
+  result.stages.push_back({"total before the report", seconds_since(t_all)});
+  result.report_html = write_report(o.out, o, result);
+  result.stages.push_back({"report", seconds_since(t)});
+  return result;
+}
+
+}  // namespace perennial::experiment

@@ -1,0 +1,70 @@
+#pragma once
+// The paper's experiment (section VI) as one pipeline: simulate the days (or reuse them), build the map on
+// day 1, then localize every day in each case, each case's map carried to its next day:
+//   case 1: the map of day 1, never updated;
+//   case 2: the map left by the previous day, updated without a mask;
+//   case 3: the map left by the previous day, updated except the fixed mask (alpha > 1 in eq. 1).
+// Writes summary.csv, each drive's run folder, a PNG of each case's map after each day and report/.
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "perennial/localization/drive.hpp"
+#include "perennial/mapping/build_map.hpp"
+
+namespace perennial::experiment {
+
+struct ExperimentOptions {
+  int days = 23;
+  std::uint64_t seed = 1;
+  std::optional<std::filesystem::path> world;  ///< a world YAML; default the built-in lot
+  std::vector<int> cases = {1, 2, 3};
+  std::filesystem::path out = "out/experiment";
+  int threads = 2;                  ///< simulation and the cases of a day run in parallel
+  double route_length_m = 0.0;      ///< > 0: shorter drives (tests)
+  bool reuse_simulation = true;     ///< keep simulated days whose manifest matches seed, world and days
+  localization::LocalizerOptions localizer;  ///< the update mode is set per case
+  mapping::BuildMapOptions build;   ///< the day-1 map
+  double mask_grow_m = 0.10;        ///< the hand-drawn mask is dilated by this (drawing and map errors)
+  /// Progress lines for a terminal (may be empty).
+  std::function<void(const std::string& line)> log;
+  void validate() const;
+};
+
+struct CaseDay {
+  int case_id = 0;
+  int day = 0;
+  double occupancy = 0.0;  ///< share of the parking spaces taken that day
+  localization::DriveSummary summary;
+  std::filesystem::path run_dir;
+  std::filesystem::path map_png;
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+struct ExperimentResult {
+  std::vector<CaseDay> rows;  ///< case-major order
+  std::vector<StageTime> stages;
+  std::filesystem::path summary_csv;
+  std::filesystem::path report_html;
+  std::vector<std::string> findings;  ///< the comparison with the paper, computed from the rows
+};
+
+ExperimentResult run_experiment(const ExperimentOptions& options);
+
+/// summary.csv (the fixed first columns, then extras).
+void write_summary_csv(const std::filesystem::path& file, const std::vector<CaseDay>& rows);
+
+/// What reproduced and what did not, computed from the rows (never pre-written).
+std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows);
+
+/// report/index.html with its figures (plotted by share/perennial/plot_experiment.py with matplotlib).
+std::filesystem::path write_report(const std::filesystem::path& out_dir, const ExperimentOptions& options,
+                                   const ExperimentResult& result);
+
+}  // namespace perennial::experiment

@@ -1,0 +1,252 @@
+#include "perennial/mapping/build_map.hpp"
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "perennial/core/error.hpp"
+#include "perennial/evaluation/pose_error.hpp"
+#include "perennial/evaluation/tum.hpp"
+#include "perennial/evaluation/xyt_poses.hpp"
+#include "perennial/filter/odometry.hpp"
+#include "perennial/map/tile_store.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
+#include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
+
+namespace perennial::mapping {
+
+void BuildMapOptions::validate() const {
+  builder.validate();
+  grid.validate();
+  if (vehicle_margin_m < 0.0) throw OptionsError("build-map: vehicle_margin_m must be >= 0");
+  if (!(given_pose_tolerance_s > 0.0)) throw OptionsError("build-map: given_pose_tolerance_s must be > 0");
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+Eigen::Isometry3d isometry_of(const sensor::Extrinsics& e) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = (Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.pitch, Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX()))
+                   .toRotationMatrix();
+  T.translation() = Eigen::Vector3d(e.x, e.y, e.z);
+  return T;
+}
+
+bool usable_fix(const sensor::GpsFix& f, bool rtk_only) {
+  if (f.quality == sensor::GpsFix::Quality::kNone) return false;
+  if (!rtk_only) return true;
+  return f.quality == sensor::GpsFix::Quality::kRtkFixed || f.quality == sensor::GpsFix::Quality::kRtkFloat;
+}
+
+/// sigma^2_g at t, linear between the filter's samples.
+double variance_at(const filter::Trajectory& t, const std::vector<double>& var, double stamp) {
+  const auto b = t.bracket(stamp);
+  if (!b || var.empty()) return 0.0;
+  return var[b->lower] + b->u * (var[b->upper] - var[b->lower]);
+}
+
+void fill_truth_errors(BuildMapReport& report, const filter::Trajectory& truth) {
+  if (truth.empty() || report.builder.frames == 0) return;
+  std::vector<double> pos, yaw;
+  // Frames only (the scans between frames are odometry extrapolations).
+  for (const filter::TimedPose& p : report.poses) {
+    const auto t = truth.at(p.stamp);
+    if (!t) continue;
+    pos.push_back(std::hypot(p.pose.x - t->x, p.pose.y - t->y));
+    yaw.push_back(std::abs(normalize_angle(p.pose.yaw - t->yaw)));
+  }
+  if (pos.empty()) return;
+  report.frame_position_error_m = evaluation::summarize(pos);
+  report.frame_yaw_error_rad = evaluation::summarize(yaw);
+}
+
+}  // namespace
+
+bool is_carmen_log(const std::filesystem::path& path) {
+  std::filesystem::path p = path;
+  if (p.extension() == ".bz2" || p.extension() == ".gz") p = p.stem();
+  return p.extension() == ".clf" || p.extension() == ".log";
+}
+
+filter::Trajectory read_pose_file(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(fmt::format("{}: cannot open the pose file", file.string()));
+  std::string line;
+  std::size_t columns = 0;
+  while (std::getline(in, line)) {
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    std::istringstream ss(line);
+    std::string tok;
+    while (ss >> tok) ++columns;
+    break;
+  }
+  in.clear();
+  in.seekg(0);
+  std::vector<filter::TimedPose> rows;
+  if (columns == 8) rows = evaluation::read_tum(in, file.string());
+  else if (columns == 4) rows = evaluation::read_xyt_poses(in, file.string());
+  else
+    throw InputError(fmt::format("{}: not a pose file: the first data line has {} columns (TUM has 8, `t x y theta` 4)",
+                                 file.string(), columns));
+  if (rows.empty()) throw InputError(fmt::format("{}: no pose in the file", file.string()));
+  return filter::build_trajectory(rows).trajectory;
+}
+
+BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const std::filesystem::path& map_dir,
+                                  const BuildMapOptions& options_in) {
+  const auto t0 = Clock::now();
+  BuildMapOptions options = options_in;
+  options.validate();
+  const sensor::DayDataset ds = sensor::load_day_dataset(day_dir);
+  const sensor::DayRecordings rec = sensor::load_day_recordings(ds);
+  const std::string where = day_dir.string();
+  if (rec.wheel_speeds.empty())
+    throw InputError(fmt::format("{}: no odometry: {} has no wheel-speed sample", where, ds.files.wheel_speeds.string()));
+  if (rec.imu.empty())
+    throw InputError(fmt::format("{}: no odometry: {} has no IMU sample (the yaw rate comes from the gyro)", where,
+                                 ds.files.imu.string()));
+
+  BuildMapReport report;
+  std::optional<filter::Trajectory> given;
+  filter::GpsFusionResult fused;
+  if (options.poses) {
+    given = read_pose_file(*options.poses);
+    options.builder.source = PoseSource::kGiven;
+  } else {
+    const std::size_t usable = static_cast<std::size_t>(std::count_if(
+        rec.gps.begin(), rec.gps.end(), [&](const sensor::GpsFix& f) { return usable_fix(f, options.fusion.rtk_only); }));
+    if (usable == 0)
+      throw InputError(fmt::format(
+          "{}: no GPS fix: {} holds {} fixes, none {}; the map cannot be geo-referenced (give --poses FILE to build "
+          "it from known poses)",
+          where, ds.files.gps.string(), rec.gps.size(), options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
+    options.fusion.lever_arm_car = {ds.gps_antenna_car_m.x, ds.gps_antenna_car_m.y};
+    try {
+      fused = filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, ds.georeference(), options.fusion);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: the odometry+GPS filter could not run: {}", where, e.what()));
+    }
+    report.fusion = fused.report;
+    if (fused.trajectory.empty()) throw InputError(fmt::format("{}: the odometry+GPS filter gave no pose", where));
+  }
+  const filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.fusion.odometry);
+  const filter::Trajectory odometry = filter::build_trajectory(odo.poses).trajectory;
+  if (odometry.size() < 2) throw InputError(fmt::format("{}: no odometry: fewer than two odometry poses", where));
+
+  std::optional<map::TileStore> store;
+  std::optional<map::TileCache> cache;
+  if (!map_dir.empty()) {
+    store.emplace(map::TileStore::create(map_dir, map::MapMetadata{ds.georeference(), options.grid}));
+    cache.emplace(*store, options.cache);
+  } else {
+    options.builder.project = false;
+  }
+  MapBuilder builder(cache ? &*cache : nullptr, options.builder);
+  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, isometry_of(ds.T_car_lidar));
+  sensor::Vlp16PcapReader reader(ds.files.lidar_pcap);
+  const auto pose_at = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
+  const sensor::VehicleGeometry& v = ds.vehicle;
+  const double m = options.vehicle_margin_m;
+  const double bx0 = -v.rear_overhang_m - m, bx1 = v.length_m - v.rear_overhang_m + m, by = 0.5 * v.width_m + m;
+  while (auto rev = reader.next()) {
+    ++report.revolutions;
+    if (!rev->complete) {
+      ++report.incomplete_revolutions;
+      continue;
+    }
+    ScanInput in;
+    in.scan = ov_builder.build(*rev, pose_at);
+    if (options.drop_vehicle_points) {
+      const std::size_t before = in.scan.points.size();
+      std::erase_if(in.scan.points, [&](const Point2f& p) { return p.x > bx0 && p.x < bx1 && std::abs(p.y) < by; });
+      report.vehicle_points_dropped += before - in.scan.points.size();
+    }
+    const double t = in.scan.stamp;
+    in.odometry = *odometry.at(t, filter::Extrapolation::kClamp);
+    if (given) {
+      in.given = given->at(t);
+    } else {
+      in.geo = fused.trajectory.at(t);
+      in.position_variance = variance_at(fused.trajectory, fused.position_variance, t);
+    }
+    builder.add(in);
+    if (options.max_scans > 0 && builder.report().scans >= options.max_scans) break;
+  }
+  builder.finish();
+  report.builder = builder.report();
+  report.poses = builder.frame_poses();
+  if (!rec.true_pose.empty()) {
+    std::vector<filter::TimedPose> truth;
+    truth.reserve(rec.true_pose.size());
+    for (const sensor::TruePose& p : rec.true_pose) truth.push_back({p.stamp, {p.x, p.y, p.yaw}});
+    fill_truth_errors(report, filter::build_trajectory(truth).trajectory);
+  }
+  report.poses = builder.scan_poses();
+  if (store) report.tiles = store->list().size();
+  report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return report;
+}
+
+BuildMapReport build_map_from_carmen(const std::filesystem::path& log_file, const std::filesystem::path& map_dir,
+                                     const BuildMapOptions& options) {
+  const auto t0 = Clock::now();
+  const CarmenLog log = read_carmen_log(log_file, options.carmen, /*require_odometry=*/!options.poses);
+  BuildMapReport r = build_map_from_carmen(log, map_dir, options);
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem::path& map_dir,
+                                     const BuildMapOptions& options_in) {
+  const auto t0 = Clock::now();
+  BuildMapOptions options = options_in;
+  options.validate();
+  std::optional<filter::Trajectory> given;
+  if (options.poses) {
+    given = read_pose_file(*options.poses);
+    options.builder.source = PoseSource::kGiven;
+  } else {
+    options.builder.source = PoseSource::kMatchedOnly;
+  }
+  std::optional<map::TileStore> store;
+  std::optional<map::TileCache> cache;
+  if (!map_dir.empty()) {
+    // No GPS in these logs: the default georeference (the tiles are in the log's odometry frame).
+    store.emplace(map::TileStore::create(map_dir, map::MapMetadata{Georeference(), options.grid}));
+    cache.emplace(*store, options.cache);
+  } else {
+    options.builder.project = false;
+  }
+  MapBuilder builder(cache ? &*cache : nullptr, options.builder);
+  BuildMapReport report;
+  report.carmen = log.report;
+  for (const CarmenScan& s : log.scans) {
+    ++report.revolutions;
+    ScanInput in;
+    in.scan = s.scan;
+    in.odometry = s.odometry;
+    if (given) {
+      if (const auto i = given->find(s.stamp, options.given_pose_tolerance_s)) in.given = (*given)[*i].pose;
+    }
+    builder.add(in);
+    if (options.max_scans > 0 && builder.report().scans >= options.max_scans) break;
+  }
+  builder.finish();
+  report.builder = builder.report();
+  report.poses = given ? builder.frame_poses() : builder.scan_poses();
+  if (store) report.tiles = store->list().size();
+  report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return report;
+}
+
+}  // namespace perennial::mapping

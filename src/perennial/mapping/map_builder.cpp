@@ -1,0 +1,165 @@
+#include "perennial/mapping/map_builder.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "perennial/core/error.hpp"
+
+namespace perennial::mapping {
+
+void MapBuilderOptions::validate() const {
+  if (buffer_size < 1) throw OptionsError("map builder: buffer_size must be >= 1");
+  if (!(anchor_sigma_m > 0.0) || !(max_start_sigma_m > 0.0))
+    throw OptionsError("map builder: anchor_sigma_m and max_start_sigma_m must be > 0 (inf = off)");
+  if (min_frame_distance_m < 0.0 || min_frame_yaw_rad < 0.0)
+    throw OptionsError("map builder: min_frame_distance_m and min_frame_yaw_rad must be >= 0");
+  if (!(odometry_sigma_xy_m > 0.0) || !(odometry_sigma_yaw_rad > 0.0) || odometry_sigma_xy_per_m < 0.0 ||
+      odometry_sigma_yaw_per_rad < 0.0)
+    throw OptionsError("map builder: odometry sigmas must be > 0 (per-distance terms >= 0)");
+  if (update.delta < 1 || update.delta > 100) throw OptionsError("map builder: update delta must be in 1..100");
+  scan_to_scan.validate();
+  relaxation.validate();
+}
+
+MapBuilder::MapBuilder(map::TileCache* cache, const MapBuilderOptions& options)
+    : cache_(cache), options_(options), matcher_(options.scan_to_scan), rng_(options.seed) {
+  options_.validate();
+  if (options_.project && cache_ == nullptr) throw OptionsError("map builder: projecting needs a tile cache");
+}
+
+void MapBuilder::add_frame(const ScanInput& input, const Pose2& pose) {
+  Frame f;
+  f.scan = input.scan;
+  if (options_.source != PoseSource::kGiven) f.reference = ReferenceFrame::build(input.scan, options_.scan_to_scan);
+  f.odometry = input.odometry;
+  f.pose = pose;
+  f.geo = input.geo;
+  f.variance = input.position_variance;
+  f.output_index = frame_poses_.size();
+  order_.push_back(static_cast<std::int64_t>(frame_poses_.size()));
+  frame_poses_.push_back({input.scan.stamp, pose});
+  ++report_.frames;
+  buffer_.push_back(std::move(f));
+}
+
+void MapBuilder::add(const ScanInput& input) {
+  ++report_.scans;
+  if (options_.source == PoseSource::kGiven) {
+    if (!input.given) {
+      ++report_.skipped_no_pose;
+      return;
+    }
+    add_frame(input, *input.given);
+    project(buffer_.back());
+    buffer_.clear();
+    return;
+  }
+  if (options_.source == PoseSource::kMatchedAndRelaxed && !input.geo) {
+    ++report_.skipped_no_pose;  // before the filter started (or after it ended)
+    return;
+  }
+  if (buffer_.empty() && options_.source == PoseSource::kMatchedAndRelaxed &&
+      input.position_variance > options_.max_start_sigma_m * options_.max_start_sigma_m) {
+    ++report_.skipped_no_pose;  // the filter has not converged yet
+    return;
+  }
+  if (buffer_.empty()) {  // the very first frame: the chain starts at the filter pose (or the odometry)
+    add_frame(input, options_.source == PoseSource::kMatchedAndRelaxed ? *input.geo : input.odometry);
+    return;
+  }
+  const Frame& last = buffer_.back();
+  const Pose2 delta = last.odometry.inverse().compose(input.odometry);
+  const double dist = std::hypot(delta.x, delta.y), turn = std::abs(delta.yaw);
+  if ((options_.min_frame_distance_m > 0.0 || options_.min_frame_yaw_rad > 0.0) &&
+      dist < options_.min_frame_distance_m && turn < options_.min_frame_yaw_rad) {
+    order_.push_back(-static_cast<std::int64_t>(between_.size()) - 1);
+    between_.push_back({input.scan.stamp, last.output_index, delta});
+    ++report_.between_frames;
+    return;
+  }
+  const double sxy = options_.odometry_sigma_xy_m + options_.odometry_sigma_xy_per_m * dist;
+  const double syaw = options_.odometry_sigma_yaw_rad + options_.odometry_sigma_yaw_per_rad * turn;
+  const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
+  const ScanToScanResult m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
+  ++report_.matches;
+  if (!m.accepted) ++report_.matches_rejected;
+  const Pose2 T_prev_cur = m.accepted ? m.T_prev_cur : delta;
+  add_frame(input, last.pose.compose(T_prev_cur));
+  const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);
+  if (new_frames >= options_.buffer_size) close_buffer(false);
+}
+
+void MapBuilder::close_buffer(bool last) {
+  const std::size_t first = buffer_has_anchor_ ? 1 : 0;
+  if (buffer_.size() <= first) return;
+  if (options_.source == PoseSource::kMatchedAndRelaxed) {
+    std::vector<Pose2> chain;
+    std::vector<Vec2> gps;
+    std::vector<double> var;
+    for (std::size_t i = first; i < buffer_.size(); ++i) {
+      chain.push_back(buffer_[i].pose);
+      gps.push_back({buffer_[i].geo->x, buffer_[i].geo->y});
+      var.push_back(std::max(buffer_[i].variance, 1e-8));
+    }
+    if (first == 1 && std::isfinite(options_.anchor_sigma_m)) {  // the overlap frame's spring to where it is
+      chain.push_back(buffer_[0].pose);
+      gps.push_back({buffer_[0].pose.x, buffer_[0].pose.y});
+      var.push_back(options_.anchor_sigma_m * options_.anchor_sigma_m);
+    }
+    const RelaxationResult r = relax_chain(chain, gps, var, options_.relaxation);
+    for (std::size_t i = first; i < buffer_.size(); ++i) {
+      const Pose2& before = buffer_[i].pose;
+      const Pose2& after = r.poses[i - first];
+      const double moved = std::hypot(after.x - before.x, after.y - before.y);
+      report_.max_correction_m = std::max(report_.max_correction_m, moved);
+      correction_sum_ += moved;
+      ++relaxed_frames_;
+      buffer_[i].pose = after;
+    }
+    report_.max_correction_rad = std::max(report_.max_correction_rad, std::abs(r.correction.yaw));
+    residual_sum_ += r.rms_residual_m;
+  }
+  ++report_.buffers;
+  for (std::size_t i = first; i < buffer_.size(); ++i) {
+    frame_poses_[buffer_[i].output_index].pose = buffer_[i].pose;
+    project(buffer_[i]);
+  }
+  if (!last) {
+    Frame anchor = std::move(buffer_.back());
+    buffer_.clear();
+    buffer_.push_back(std::move(anchor));
+    buffer_has_anchor_ = true;
+  }
+  if (relaxed_frames_ > 0) report_.mean_correction_m = correction_sum_ / static_cast<double>(relaxed_frames_);
+  report_.mean_rms_residual_m = residual_sum_ / static_cast<double>(report_.buffers);
+}
+
+void MapBuilder::project(const Frame& f) {
+  if (!options_.project) return;
+  const map::MapFrame frame = map::build_map_frame(cache_->grid(), f.scan, f.pose);
+  report_.cells_changed += map::apply_map_frame(*cache_, frame, options_.update).changed_cells;
+  cache_->end_scan();
+}
+
+void MapBuilder::finish() {
+  if (options_.source != PoseSource::kGiven) close_buffer(true);
+  buffer_.clear();
+  buffer_has_anchor_ = false;
+  if (cache_ != nullptr && options_.project) cache_->flush();
+}
+
+std::vector<filter::TimedPose> MapBuilder::scan_poses() const {
+  std::vector<filter::TimedPose> out;
+  out.reserve(order_.size());
+  for (const std::int64_t k : order_) {
+    if (k >= 0) {
+      out.push_back(frame_poses_[static_cast<std::size_t>(k)]);
+    } else {
+      const Between& b = between_[static_cast<std::size_t>(-k - 1)];
+      out.push_back({b.stamp, frame_poses_[b.frame].pose.compose(b.T_frame_scan)});
+    }
+  }
+  return out;
+}
+
+}  // namespace perennial::mapping

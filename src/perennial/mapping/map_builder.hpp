@@ -1,0 +1,145 @@
+#pragma once
+// The map building of the paper (section IV), one scan at a time, without file I/O:
+//   1. each scan (occupancy vector in the car frame) comes with its odometry pose and, when there is GPS,
+//      the odometry+RTK filter pose interpolated to its stamp and that pose's position variance;
+//   2. its map frame (oriented with the car, holding all its points) is matched with the previous frame
+//      (scan_to_scan.hpp), which extends the chain of matched frames: P_f(new) = P_f(prev) * T_prev_new;
+//   3. the frames go into a buffer of up to buffer_size (paper: 20); when it is full the chain of the buffer
+//      is geo-positioned by the relaxation toward the GPS path (relaxation.hpp);
+//   4. the buffer's frames at their optimised poses are projected onto the map tiles.
+//
+// Seams: the buffers overlap by one frame. The last frame of a buffer, at its optimised pose, is the first
+// frame of the next one: the next chain starts from it (so the chain is continuous across buffers) and the
+// relaxation of the next buffer moves the new frames only by the small correction it finds. The overlap
+// frame is projected once, with the buffer that optimised it (no double counting).
+//
+// Projection and tile values: the sub-map of a buffer is the set of its frames laid on the tiles' own cell
+// lattice (map::build_map_frame: hits occupied, cells crossed by a ray free, the rest unknown), so it needs
+// no resampling onto the tiles: no holes, no cell counted twice by one frame. Each frame then moves the
+// tile cells by eq. 2 (delta_updt = 6 from the unknown 50, clamped to 0..100), the same rule as the map
+// update of section V, so a built map and an updated map mean the same: a cell hit in k more frames than it
+// was seen free reads 50 + 6 k (saturating), i.e. a scaled occupancy evidence.
+//
+// Without GPS (carmen logs) the chain alone is the result (no relaxation); with given poses (--poses) no
+// matching is done and the frames are projected at those poses.
+#include <cstdint>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "perennial/filter/timed_pose.hpp"
+#include "perennial/map/map_frame.hpp"
+#include "perennial/map/tile_cache.hpp"
+#include "perennial/mapping/relaxation.hpp"
+#include "perennial/mapping/scan_to_scan.hpp"
+
+namespace perennial::mapping {
+
+enum class PoseSource : std::uint8_t {
+  kMatchedAndRelaxed,  ///< the paper: chain of scan-to-scan matches geo-positioned on the GPS path
+  kMatchedOnly,        ///< the chain alone (no GPS)
+  kGiven,              ///< the poses given with each scan (no matching)
+};
+
+struct MapBuilderOptions {
+  PoseSource source = PoseSource::kMatchedAndRelaxed;
+  std::size_t buffer_size = 20;   ///< frames per buffer (paper: up to 20)
+  /// A scan becomes a frame only once the car moved this far or turned this much from the last frame;
+  /// the scans in between get the last frame's pose moved by the odometry (0: every scan is a frame).
+  double min_frame_distance_m = 0.0;
+  double min_frame_yaw_rad = 0.0;
+  /// Relative-motion uncertainty of the odometry between two frames (sets the matcher's search spread).
+  double odometry_sigma_xy_m = 0.03;
+  double odometry_sigma_xy_per_m = 0.05;
+  double odometry_sigma_yaw_rad = 0.005;
+  double odometry_sigma_yaw_per_rad = 0.05;
+  /// The overlap frame of the previous buffer joins the relaxation as one more spring to its own optimised
+  /// position with this sigma (the chain's drift over a buffer): where the GPS is poor (RTK float,
+  /// sigma 0.15 m) the chain carries on from the previous buffer instead of following the GPS noise, and
+  /// consecutive buffers meet. Infinity = the paper's relaxation on the GPS springs alone [m].
+  double anchor_sigma_m = 0.01;
+  /// The chain starts at the first scan whose filter position sigma is below this (the filter converges
+  /// after its initialisation from two fixes) [m].
+  double max_start_sigma_m = 0.05;
+  bool project = true;             ///< false: poses only, no tile writes (evaluation runs)
+  ScanToScanOptions scan_to_scan;
+  RelaxationOptions relaxation;
+  map::MapUpdateOptions update{6, false};  ///< eq. 2 with delta 6; building ignores any mask
+  std::uint64_t seed = 1;
+  void validate() const;  ///< throws OptionsError
+};
+
+/// One scan handed to the builder.
+struct ScanInput {
+  OccupancyVector scan;           ///< car frame, stamped
+  Pose2 odometry;                 ///< T_odom_car at scan.stamp (any fixed odometry frame)
+  std::optional<Pose2> geo;       ///< filter (odometry+RTK) pose in the map frame at scan.stamp
+  double position_variance = 0.0; ///< sigma^2_g of geo [m^2]
+  std::optional<Pose2> given;     ///< the pose to use with PoseSource::kGiven (scans without one are skipped)
+};
+
+struct MapBuilderReport {
+  std::size_t scans = 0;
+  std::size_t frames = 0;
+  std::size_t skipped_no_pose = 0;     ///< scans without a geo pose (kMatchedAndRelaxed) or given pose (kGiven)
+  std::size_t between_frames = 0;      ///< scans that did not move enough to become a frame
+  std::size_t matches = 0;
+  std::size_t matches_rejected = 0;    ///< odometry used for that link of the chain
+  std::size_t buffers = 0;
+  double max_correction_m = 0.0;       ///< largest relaxation translation of a buffer's new frames [m]
+  double mean_correction_m = 0.0;
+  double max_correction_rad = 0.0;
+  double mean_rms_residual_m = 0.0;    ///< mean over buffers of the relaxation's weighted RMS residual
+  std::size_t cells_changed = 0;
+};
+
+class MapBuilder {
+ public:
+  /// `cache` may be null when options.project is false.
+  MapBuilder(map::TileCache* cache, const MapBuilderOptions& options);
+
+  void add(const ScanInput& input);
+  /// Relaxes and projects the last, partial buffer. Call once at the end.
+  void finish();
+
+  /// The pose of every scan handed in (frames at their final pose, other scans from the nearest earlier
+  /// frame by odometry), in input order; complete after finish().
+  [[nodiscard]] std::vector<filter::TimedPose> scan_poses() const;
+  /// The frames' final poses.
+  [[nodiscard]] const std::vector<filter::TimedPose>& frame_poses() const { return frame_poses_; }
+  [[nodiscard]] const MapBuilderReport& report() const { return report_; }
+
+ private:
+  struct Frame {
+    OccupancyVector scan;
+    ReferenceFrame reference;
+    Pose2 odometry;
+    Pose2 pose;  ///< chain pose, then optimised
+    std::optional<Pose2> geo;
+    double variance = 0.0;
+    std::size_t output_index = 0;  ///< into frame_poses_
+  };
+  struct Between {  ///< a scan that is not a frame
+    double stamp;
+    std::size_t frame;  ///< index into frame_poses_ of the frame before it
+    Pose2 T_frame_scan;
+  };
+  void add_frame(const ScanInput& input, const Pose2& pose);
+  void close_buffer(bool last);
+  void project(const Frame& f);
+
+  map::TileCache* cache_;
+  MapBuilderOptions options_;
+  ScanToScanMatcher matcher_;
+  std::mt19937_64 rng_;
+  std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed
+  bool buffer_has_anchor_ = false;
+  std::vector<filter::TimedPose> frame_poses_;
+  std::vector<Between> between_;
+  std::vector<std::int64_t> order_;  ///< per scan: >= 0 frame index, < 0: -(between index) - 1
+  double correction_sum_ = 0.0, residual_sum_ = 0.0;
+  std::size_t relaxed_frames_ = 0;
+  MapBuilderReport report_;
+};
+
+}  // namespace perennial::mapping

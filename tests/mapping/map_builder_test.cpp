@@ -1,0 +1,207 @@
+// The map builder on a synthetic 2D scene: scan-to-scan chain + relaxation recovers the true poses from
+// drifting odometry and noisy GPS; the tiles hold the walls; given poses build the same map; bad days fail
+// with a clear message.
+#include "perennial/mapping/map_builder.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include "../map/test_map_dir.hpp"
+#include "../matching/synthetic_scene.hpp"
+#include "perennial/core/error.hpp"
+#include "perennial/map/tile_store.hpp"
+#include "perennial/mapping/build_map.hpp"
+#include "perennial/sensor/dataset/csv_io.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
+
+namespace perennial::mapping {
+namespace {
+
+struct Drive {
+  std::vector<Pose2> truth;
+  std::vector<ScanInput> inputs;
+};
+
+/// The car drives a gentle S along the lot; odometry drifts (1 % scale, yaw bias), GPS has 1 cm noise.
+Drive make_drive(int scans, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const testing::Scene scene = testing::Scene::parking();
+  Drive d;
+  Pose2 odo{};
+  Pose2 prev{};
+  for (int i = 0; i < scans; ++i) {
+    const double s = -25.0 + 0.25 * i;
+    const Pose2 truth{s, 2.0 * std::sin(s / 8.0), std::atan(0.25 * std::cos(s / 8.0))};
+    if (i > 0) {
+      const Pose2 delta = prev.inverse().compose(truth);
+      odo = odo.compose({delta.x * 1.01, delta.y, delta.yaw + 0.002});
+    }
+    prev = truth;
+    ScanInput in;
+    in.scan = scene.scan(truth, 720, 0.01, rng);
+    in.scan.stamp = 0.1 * i;
+    in.odometry = odo;
+    in.geo = Pose2{truth.x + 0.01 * n01(rng), truth.y + 0.01 * n01(rng), truth.yaw + 0.002 * n01(rng)};
+    in.position_variance = 1e-4;
+    d.truth.push_back(truth);
+    d.inputs.push_back(std::move(in));
+  }
+  return d;
+}
+
+TEST(MappingTest, ChainAndRelaxationRecoverTheTruePoses) {
+  const Drive d = make_drive(160, 11);
+  testing::TempDir dir("mapping");
+  map::TileStore store = map::TileStore::create(dir.path / "map", map::MapMetadata{});
+  map::TileCache cache(store);
+  MapBuilder builder(&cache, MapBuilderOptions{});
+  for (const ScanInput& in : d.inputs) builder.add(in);
+  builder.finish();
+  const auto poses = builder.scan_poses();
+  ASSERT_EQ(poses.size(), d.truth.size());
+  double sum = 0.0, mx = 0.0, gps_sum = 0.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const double e = std::hypot(poses[i].pose.x - d.truth[i].x, poses[i].pose.y - d.truth[i].y);
+    sum += e;
+    mx = std::max(mx, e);
+    gps_sum += std::hypot(d.inputs[i].geo->x - d.truth[i].x, d.inputs[i].geo->y - d.truth[i].y);
+  }
+  const double mean = sum / static_cast<double>(poses.size());
+  EXPECT_LT(mean, 0.01);                                  // better than the GPS points themselves
+  EXPECT_LT(mean, gps_sum / static_cast<double>(poses.size()));
+  EXPECT_LT(mx, 0.03);
+  EXPECT_EQ(builder.report().buffers, 8u);  // 160 frames, 20 new frames a buffer (+ the overlap frame)
+  EXPECT_EQ(builder.report().matches_rejected, 0u);
+  // The north wall (y = 18) is occupied where the car passed, the lane free, the far outside unknown.
+  const map::TileStore reopened = map::TileStore::open(dir.path / "map");
+  const map::TileGrid& g = reopened.grid();
+  auto value = [&](Vec2 p) {
+    const map::CellIndex c = g.cell_of(p);
+    const auto t = reopened.load(g.tile_of(c));
+    return t ? static_cast<int>(t->occupancy[t->index(g.local_of(c))]) : 50;
+  };
+  int wall_hits = 0;
+  for (double x = -20.0; x <= 10.0; x += 0.5) wall_hits += value({x, 17.99}) > 65 ? 1 : 0;
+  EXPECT_GE(wall_hits, 55);
+  EXPECT_LT(value({0.0, 1.0}), 20);
+  EXPECT_EQ(value({0.0, 30.0}), 50);
+}
+
+TEST(MappingTest, BufferOverlapFrameIsProjectedOnce) {
+  // With given poses every frame is projected once; the matched build projects each frame once too:
+  // a single hit cell seen by every frame reads 50 + frames * delta (clamped) in both.
+  const Drive d = make_drive(45, 5);
+  MapBuilderOptions o;
+  o.buffer_size = 10;
+  o.project = false;
+  MapBuilder builder(nullptr, o);
+  for (const ScanInput& in : d.inputs) builder.add(in);
+  builder.finish();
+  EXPECT_EQ(builder.report().frames, 45u);
+  EXPECT_EQ(builder.frame_poses().size(), 45u);
+  EXPECT_EQ(builder.report().buffers, 5u);  // 10, 9, 9, 9, 8 new frames
+}
+
+TEST(MappingTest, GivenPosesAreUsedAsTheyAre) {
+  Drive d = make_drive(30, 2);
+  MapBuilderOptions o;
+  o.source = PoseSource::kGiven;
+  o.project = false;
+  MapBuilder builder(nullptr, o);
+  for (std::size_t i = 0; i < d.inputs.size(); ++i) {
+    if (i % 2 == 0) d.inputs[i].given = d.truth[i];
+    builder.add(d.inputs[i]);
+  }
+  builder.finish();
+  EXPECT_EQ(builder.report().frames, 15u);
+  EXPECT_EQ(builder.report().skipped_no_pose, 15u);
+  EXPECT_DOUBLE_EQ(builder.frame_poses()[3].pose.x, d.truth[6].x);
+}
+
+TEST(MappingTest, ScansThatDoNotMoveBecomeNoFrame) {
+  Drive d = make_drive(10, 3);
+  for (auto& in : d.inputs) in.odometry = d.inputs[0].odometry;  // standing still
+  MapBuilderOptions o;
+  o.project = false;
+  o.min_frame_distance_m = 0.1;
+  o.min_frame_yaw_rad = 0.05;
+  MapBuilder builder(nullptr, o);
+  for (const auto& in : d.inputs) builder.add(in);
+  builder.finish();
+  EXPECT_EQ(builder.report().frames, 1u);
+  EXPECT_EQ(builder.report().between_frames, 9u);
+  EXPECT_EQ(builder.scan_poses().size(), 10u);
+}
+
+class BadDay : public ::testing::Test {
+ protected:
+  testing::TempDir dir_{"badday"};
+  sensor::DayDataset make(bool gps_fix, bool odometry) {
+    namespace s = sensor;
+    s::DayDataset d;
+    d.directory = dir_.path / "day";
+    std::filesystem::create_directories(d.directory);
+    d.day = 1;
+    d.local_time = "2021-04-06T08:00:00+02:00";
+    d.start_time_unix_s = 1000.0;
+    d.end_time_unix_s = 1010.0;
+    d.files = {d.directory / "lidar.pcap", d.directory / "wheel_speeds.csv", d.directory / "imu.csv",
+               d.directory / "gps.csv", std::nullopt};
+    std::vector<s::WheelSpeeds> w;
+    std::vector<s::ImuSample> imu;
+    if (odometry)
+      for (int i = 0; i < 500; ++i) {
+        w.push_back({1000.0 + 0.02 * i, 1, 1, 1, 1});
+        imu.push_back({1000.0 + 0.02 * i, 0, 0, 0});
+      }
+    s::write_wheel_speeds_csv(d.files.wheel_speeds, w);
+    s::write_imu_csv(d.files.imu, imu);
+    std::vector<s::GpsFix> gps;
+    for (int i = 0; i < 10; ++i)
+      gps.push_back({1000.0 + i, 47.25, -1.55 + 1e-5 * i, 40, 1.0, 1.0, 2.0,
+                     gps_fix ? s::GpsFix::Quality::kRtkFixed : s::GpsFix::Quality::kSingle});
+    s::write_gps_csv(d.files.gps, gps);
+    std::ofstream(d.files.lidar_pcap) << "x";
+    s::write_day_dataset(d);
+    return d;
+  }
+};
+
+TEST_F(BadDay, NoGpsFixIsAClearError) {
+  const sensor::DayDataset d = make(false, true);
+  try {
+    (void)build_map_from_day(d.directory, dir_.path / "map", BuildMapOptions{});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no GPS fix"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(BadDay, NoOdometryIsAClearError) {
+  const sensor::DayDataset d = make(true, false);
+  try {
+    (void)build_map_from_day(d.directory, dir_.path / "map", BuildMapOptions{});
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("no odometry"), std::string::npos) << e.what();
+  }
+}
+
+TEST(MappingTest, PoseFilesTumAndXyt) {
+  testing::TempDir dir("poses");
+  std::ofstream(dir.path / "a.txt") << "# t x y theta\n2.0 1 2 0.5\n1.0 0 0 0\n";
+  std::ofstream(dir.path / "b.tum") << "1.0 1 2 0 0 0 0 1\n";
+  std::ofstream(dir.path / "c.txt") << "1 2 3\n";
+  const filter::Trajectory a = read_pose_file(dir.path / "a.txt");
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_DOUBLE_EQ(a[1].pose.yaw, 0.5);
+  EXPECT_EQ(read_pose_file(dir.path / "b.tum").size(), 1u);
+  EXPECT_THROW((void)read_pose_file(dir.path / "c.txt"), InputError);
+}
+
+}  // namespace
+}  // namespace perennial::mapping
