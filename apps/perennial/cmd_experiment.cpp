@@ -43,6 +43,9 @@ const RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Parallel work")->capture_default_str();
   cmd->add_option("--route-length", o->route_length_m, "Drive only the first N metres of the route (0 = all)");
+  cmd->add_option("--map-poses", o->map_poses, "Day-1 map from the chain relaxed on RTK (chain) or true poses (truth)")
+      ->check(CLI::IsMember({"chain", "truth"}))
+      ->capture_default_str();
   cmd->add_flag("!--no-reuse", o->reuse_simulation, "Simulate again even if the days on disk match");
   cmd->callback([o, world] { run(*o, *world); });
 });

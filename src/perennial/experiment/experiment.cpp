@@ -10,7 +10,10 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/map/fixed_mask.hpp"
+#include "perennial/evaluation/tum.hpp"
 #include "perennial/map/map_summary.hpp"
+#include "perennial/sensor/dataset/csv_io.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/simulation/simulator.hpp"
 #include "perennial/simulation/world.hpp"
 #include "perennial/simulation/world_io.hpp"
@@ -62,6 +65,7 @@ void ExperimentOptions::validate() const {
   for (int c : cases)
     if (c < 1 || c > 3) throw OptionsError(fmt::format("experiment: case {} is not 1, 2 or 3", c));
   if (threads < 1) throw OptionsError("experiment: --threads must be >= 1");
+  if (map_poses != "chain" && map_poses != "truth") throw OptionsError("experiment: --map-poses is chain or truth");
   localizer.validate();
 }
 
@@ -102,8 +106,22 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   const fs::path maps = o.out / "maps";
   const fs::path base = maps / "day1";
   fs::remove_all(base);
-  const mapping::BuildMapReport built = mapping::build_map_from_day(day_dir(1), base, o.build);
-  log(fmt::format("built the day-1 map: {} tiles in {:.1f} s", built.tiles, built.seconds));
+  mapping::BuildMapOptions build = o.build;
+  if (o.map_poses == "truth") {
+    const sensor::DayDataset day1 = sensor::load_day_dataset(day_dir(1));
+    if (!day1.files.true_pose) throw InputError(fmt::format("{}: no true_pose.csv for --map-poses truth", day_dir(1).string()));
+    std::vector<filter::TimedPose> poses;
+    for (const auto& p : sensor::read_true_pose_csv(*day1.files.true_pose)) poses.push_back({p.stamp, Pose2{p.x, p.y, p.yaw}});
+    fs::create_directories(maps);
+    build.poses = maps / "day1_true_poses.tum";
+    evaluation::write_tum_file(*build.poses, poses);
+  }
+  const mapping::BuildMapReport built = mapping::build_map_from_day(day_dir(1), base, build);
+  log(fmt::format("built the day-1 map ({} poses): {} tiles in {:.1f} s{}", o.map_poses, built.tiles, built.seconds,
+                  built.frame_position_error_m
+                      ? fmt::format(", frame error mean {:.3f} m max {:.3f} m", built.frame_position_error_m->mean,
+                                    built.frame_position_error_m->max)
+                      : std::string()));
   result.stages.push_back({"map building (day 1)", seconds_since(t)});
   t = Clock::now();
   std::map<int, fs::path> case_map;

@@ -104,6 +104,7 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
   h += "<h2>Settings</h2><table>\n";
   const auto row = [&](const std::string& k, const std::string& v) { h += "<tr><th>" + k + "</th><td>" + v + "</td></tr>\n"; };
   row("days, seed", fmt::format("{}, {}", options.days, options.seed));
+  row("day-1 map poses", options.map_poses == "truth" ? "the simulator's true poses" : "scan-to-scan chain relaxed onto RTK-GPS (section IV)");
   row("tiles, cells", "30 m, 0.10 m");
   row("height band", fmt::format("{:.2f} - {:.2f} m", L.occupancy.min_height_m, L.occupancy.max_height_m));
   row("matching", fmt::format("every {:.1f} m or {:.1f} s; {} random poses; threshold {:.2f}; alpha (case 3) {:.1f}",

@@ -22,7 +22,8 @@ UpdateMode parse_update_mode(const std::string& text);
 
 struct LocalizerOptions {
   UpdateMode update = UpdateMode::kMasked;
-  double alpha_masked = 4.0;         ///< eq. 1 alpha in masked mode (the paper: alpha > 1; 0 otherwise)
+  double alpha_masked = 1.5;         ///< eq. 1 alpha in masked mode (the paper: alpha > 1; 0 otherwise).
+                                     ///< Measured on simulated day 1: 1.5 keeps 4 cm lateral std, 4 gives 47 cm
   double match_every_m = 1.0;        ///< match after this distance travelled ...
   double match_every_s = 0.5;        ///< ... or this time elapsed, whichever first (paper section V)
   double update_every_m = 5.0;       ///< map update period (paper: 5 m)

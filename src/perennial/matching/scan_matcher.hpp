@@ -25,8 +25,11 @@ struct ScanMatcherOptions {
   double yaw_step_rad = 0.0025;        ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
   int max_climb_steps = 30;            ///< hill climbing on the lattice after sampling
   double alpha = 0.0;                  ///< eq. 1 weight of fixed-mask cells; 0 = unmasked
-  double acceptance_threshold = 0.55;  ///< a match under this index feeds nothing to the filter (0.5 = no
-                                       ///< information; measured on simulated days: a right pose scores 0.5-0.9)
+  /// A match under this index feeds nothing to the filter. 0.5 is "no information", but a changed lot
+  /// pulls the index of the right pose far below it (points on new cars fall on cells free in the map).
+  /// Measured, day-1 map on a 98 %-full day: threshold 0.0 -> max error 0.19 m, 0.1 -> 0.37 m,
+  /// 0.2 -> 0.78 m, 0.3 -> diverged; the filter's innovation gate guards against wrong matches.
+  double acceptance_threshold = 0.10;
   SubcellRefinerOptions refiner;       ///< the refinement below the cell size
   double min_sigma_xy_result_m = 0.01;     ///< floor of the reported position sigma [m]
   double min_sigma_yaw_result_rad = 0.001;  ///< floor of the reported yaw sigma [rad]
