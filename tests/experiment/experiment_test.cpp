@@ -1,0 +1,50 @@
+// The main command on a tiny campaign: every output the report promises is written.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "../cli/run_cli.hpp"
+#include "../map/test_map_dir.hpp"
+
+namespace perennial {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
+  testing::TempDir dir("experiment");
+  const auto r = testing::run_cli("experiment --days 2 --route-length 100 --out " + dir.path.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream csv(dir.path / "summary.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("case,day,occupancy,n_scans,n_matched,lat_min_m,lat_max_m,lat_mean_m,lat_std_m,lon_min_m,"
+                         "lon_max_m,lon_mean_m,lon_std_m,max_abs_m,diverged",
+                         0),
+            0u)
+      << header;
+  int rows = 0;
+  for (std::string l; std::getline(csv, l);) ++rows;
+  EXPECT_EQ(rows, 3 * 2);
+  for (int c = 1; c <= 3; ++c)
+    for (int d = 1; d <= 2; ++d) {
+      const fs::path run = dir.path / "runs" / ("case" + std::to_string(c)) / ("day-0" + std::to_string(d));
+      EXPECT_TRUE(fs::exists(run / "summary.yaml")) << run;
+      EXPECT_TRUE(fs::exists(dir.path / "maps" / ("case" + std::to_string(c)) / "png" / ("day-0" + std::to_string(d) + ".png")));
+    }
+  const fs::path report = dir.path / "report";
+  for (const char* f : {"index.html", "case1_errors.png", "case2_errors.png", "case3_errors.png", "std_comparison.png"})
+    EXPECT_TRUE(fs::exists(report / f)) << f;
+  std::ifstream html(report / "index.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("Case 2 (update without mask)"), std::string::npos);
+  // Every image the page names is there.
+  for (std::size_t pos = page.find("src=\""); pos != std::string::npos; pos = page.find("src=\"", pos + 5)) {
+    const std::string src = page.substr(pos + 5, page.find('"', pos + 5) - pos - 5);
+    EXPECT_TRUE(fs::exists(report / src)) << src;
+  }
+  EXPECT_NE(r.output.find("time taken"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace perennial

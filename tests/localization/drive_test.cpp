@@ -1,0 +1,95 @@
+// End to end on a short simulated drive: a map from the true poses of one day, then localization of the
+// next day (other parked cars) in the three update modes, from the command line as a user runs it.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+
+#include "../cli/run_cli.hpp"
+#include "../map/test_map_dir.hpp"
+#include "perennial/evaluation/tum.hpp"
+#include "perennial/localization/drive.hpp"
+#include "perennial/map/tile_store.hpp"
+#include "perennial/sensor/dataset/csv_io.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
+
+namespace perennial {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Two short simulated days (the first 120 m of the route) and a map of day 1 made at its true poses.
+struct ShortCampaign {
+  testing::TempDir dir{"drive"};
+  fs::path sim = dir.path / "sim";
+  fs::path map = dir.path / "map";
+  ShortCampaign() {
+    auto r = testing::run_cli("simulate --out " + sim.string() + " --days 2 --route-length 120 --threads 2");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const auto day = sensor::load_day_dataset(sim / "day-01");
+    std::vector<filter::TimedPose> poses;
+    for (const auto& p : sensor::read_true_pose_csv(*day.files.true_pose)) poses.push_back({p.stamp, Pose2{p.x, p.y, p.yaw}});
+    evaluation::write_tum_file(dir.path / "truth.tum", poses);
+    r = testing::run_cli("build-map --dataset " + (sim / "day-01").string() + " --poses " + (dir.path / "truth.tum").string() +
+                         " --out " + map.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+};
+
+TEST(LocalizeDrive, TheNextDayLocalizesInEveryModeWithoutDiverging) {
+  ShortCampaign c;
+  for (const char* mode : {"none", "all", "masked"}) {
+    const fs::path map = c.dir.path / (std::string("map_") + mode);
+    fs::copy(c.map, map, fs::copy_options::recursive);
+    const fs::path run = c.dir.path / (std::string("run_") + mode);
+    const auto r = testing::run_cli("localize --map " + map.string() + " --dataset " + (c.sim / "day-02").string() +
+                                    " --update " + mode + " --out " + run.string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const YAML::Node s = YAML::LoadFile((run / "summary.yaml").string());
+    EXPECT_FALSE(s["diverged"].as<bool>()) << mode << "\n" << r.output;
+    EXPECT_LT(s["lateral_m"]["std"].as<double>(), 0.10) << mode;
+    EXPECT_LT(s["longitudinal_m"]["std"].as<double>(), 0.10) << mode;
+    EXPECT_GT(s["matches_accepted"].as<int>(), s["matches"].as<int>() / 2) << mode;
+    EXPECT_EQ(s["map_updates"].as<int>() > 0, std::string(mode) != "none") << mode;
+    // The outputs a user reads: a TUM trajectory per scan and the error rows.
+    const auto tum = evaluation::read_tum_file(run / "trajectory.tum");
+    EXPECT_EQ(tum.size(), s["scans"].as<std::size_t>());
+    std::ifstream errors(run / "errors.csv");
+    std::string header;
+    std::getline(errors, header);
+    EXPECT_EQ(header.rfind("stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m", 0), 0u) << header;
+  }
+}
+
+TEST(LocalizeDrive, BadInputGivesAClearErrorAndLeavesTheMap) {
+  ShortCampaign c;
+  // A day whose wheel speeds go backwards in time: one line naming the file, non-zero exit, map untouched.
+  const fs::path day = c.dir.path / "bad-day";
+  fs::copy(c.sim / "day-02", day, fs::copy_options::recursive);
+  {
+    std::ifstream in(day / "wheel_speeds.csv");
+    std::vector<std::string> lines;
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+    std::swap(lines[100], lines[101]);
+    std::ofstream out(day / "wheel_speeds.csv");
+    for (const auto& l : lines) out << l << "\n";
+  }
+  const auto before = map::TileStore::open(c.map).list();
+  const auto tile = map::TileStore::open(c.map).occupancy_path(before.front());
+  const auto stamp = fs::last_write_time(tile);
+  const auto r = testing::run_cli("localize --map " + c.map.string() + " --dataset " + day.string() +
+                                  " --update all --out " + (c.dir.path / "run").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("wheel_speeds.csv"), std::string::npos) << r.output;
+  EXPECT_EQ(fs::last_write_time(tile), stamp);
+  // A truncated pcap: decoded up to the cut, or a clear error naming it; never a crash.
+  fs::copy(c.sim / "day-02" / "wheel_speeds.csv", day / "wheel_speeds.csv", fs::copy_options::overwrite_existing);
+  fs::resize_file(day / "lidar.pcap", fs::file_size(day / "lidar.pcap") / 2 + 7);
+  const auto t = testing::run_cli("localize --map " + c.map.string() + " --dataset " + day.string() +
+                                  " --update none --out " + (c.dir.path / "run2").string());
+  EXPECT_TRUE(t.exit_code == 0 || t.output.find("lidar.pcap") != std::string::npos) << t.output;
+  EXPECT_EQ(fs::last_write_time(tile), stamp);
+}
+
+}  // namespace
+}  // namespace perennial
