@@ -8,7 +8,7 @@ PACKAGES=(
   libeigen3-dev libgeographiclib-dev libpcap-dev libyaml-cpp-dev libpng-dev zlib1g-dev
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  tcpdump python3-matplotlib
+  tcpdump python3-matplotlib chromium
 )
 
 missing=()

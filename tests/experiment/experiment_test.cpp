@@ -44,6 +44,26 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
     EXPECT_TRUE(fs::exists(report / src)) << src;
   }
   EXPECT_NE(r.output.find("time taken"), std::string::npos);
+
+  // The page as a person sees it: headless Chromium loads it, and every image decodes.
+  const fs::path chromium = "/usr/bin/chromium";
+  if (!fs::exists(chromium)) GTEST_SKIP() << "no " << chromium << " (scripts/install-deps.sh installs it): browser check skipped";
+  const std::string cmd = chromium.string() +
+                          " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
+                          " --disable-background-networking --disable-component-update --disable-sync"
+                          " --user-data-dir=" + (dir.path / "chromium-profile").string() +
+                          " --virtual-time-budget=5000 --dump-dom file://" + (report / "index.html").string() + " 2>/dev/null";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string dom;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, pipe) != nullptr) dom += buf;
+  ::pclose(pipe);
+  std::size_t images = 0;
+  for (std::size_t pos = page.find("<img "); pos != std::string::npos; pos = page.find("<img ", pos + 1)) ++images;
+  EXPECT_GT(images, 5u);
+  const std::string loaded = "data-images-loaded=\"" + std::to_string(images) + "/" + std::to_string(images) + "\"";
+  EXPECT_NE(dom.find(loaded), std::string::npos) << "expected " << loaded << " in the rendered page";
 }
 
 }  // namespace

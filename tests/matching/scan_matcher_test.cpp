@@ -42,6 +42,7 @@ TEST(ScanMatcher, RecoversAKnownOffsetBelowTheCellSize) {
     P.diagonal() << 0.15 * 0.15, 0.15 * 0.15, 0.01 * 0.01;
     const ScanMatch r = ScanMatcher().match(sub, scan, predicted, P, rng);
     ASSERT_TRUE(r.accepted) << "index " << r.index;
+    EXPECT_TRUE(r.refined) << "the sub-cell refinement did not converge";
     worst_xy = std::max(worst_xy, std::hypot(r.pose.x - truth.x, r.pose.y - truth.y));
     worst_yaw = std::max(worst_yaw, std::abs(normalize_angle(r.pose.yaw - truth.yaw)));
     EXPECT_GT(r.index, 0.70);

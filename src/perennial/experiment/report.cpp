@@ -115,7 +115,11 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
   row("hand-drawn mask", fmt::format("the world's fixed structures (GeoJSON), grown by {:.2f} m", options.mask_grow_m));
   h += "</table>\n<h2>Time taken</h2><table>\n";
   for (const auto& s : result.stages) row(s.stage, fmt::format("{:.1f} s", s.seconds));
-  h += "</table>\n</body></html>\n";
+  h += "</table>\n";
+  // Marks the page once loaded with how many of its images decoded (read by the headless-browser test).
+  h += "<script>window.addEventListener('load',()=>{const im=[...document.images];"
+       "const ok=im.filter(i=>i.complete&&i.naturalWidth>0).length;"
+       "document.body.dataset.imagesLoaded=ok+'/'+im.length;});</script>\n</body></html>\n";
   const fs::path index = report / "index.html";
   io::write_file_atomically(index, h);
   return index;

@@ -54,7 +54,13 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
         throw InputError(fmt::format("{}: no GPS fix and no initial pose: localize needs one (--initial-pose)",
                                      in.directory.string()));
       }
-      localizer.emplace(cache, options.localizer, start, stamp);
+      // The start is only as good as the RTK filter there (its heading converges while the car moves):
+      // the filter starts with that uncertainty, so the first matches are not refused by the gate.
+      LocalizerOptions lo = options.localizer;
+      if (!options.initial_pose && in.rtk && in.rtk->has_covariance())
+        if (const auto P = in.rtk->covariance_at(stamp))
+          for (int i = 0; i < 3; ++i) lo.initial_covariance(i, i) = std::max(lo.initial_covariance(i, i), (*P)(i, i));
+      localizer.emplace(cache, lo, start, stamp);
       previous_stamp = stamp;
     }
     localizer->predict(filter::increment_between(in.odometry, previous_stamp, stamp));

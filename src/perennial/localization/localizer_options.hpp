@@ -32,7 +32,9 @@ struct LocalizerOptions {
   double submap_margin_m = 3.0;      ///< sub-map radius = max_point_range_m + margin
   std::size_t max_points = 6000;     ///< occupancy vector thinned to at most this many points (0: all)
   double divergence_m = 1.0;         ///< "diverged" when the position error ever exceeds this [m]
-  /// Of the initial pose: the RTK filter at the first scan can be tens of cm off while it converges.
+  /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Measured: 1 m /
+  /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
+  /// three); 0.3 m / 2 deg does not, but cannot absorb an RTK start more than ~1 m off (day 4 of seed 1).
   Eigen::Matrix3d initial_covariance = Eigen::Vector3d(0.30 * 0.30, 0.30 * 0.30, 0.035 * 0.035).asDiagonal();
   /// After this many consecutive matches refused by the filter's gate the gate yields once: a filter that
   /// refuses every match can never recover from its own error.

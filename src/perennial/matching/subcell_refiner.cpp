@@ -70,7 +70,9 @@ SubcellRefinement refine_subcell(const map::SubMap& map, std::span<const Point2f
       r.converged = false;
       break;
     }
-    if (std::hypot(delta(0), delta(1)) * inv < 1e-3 && std::abs(delta(2)) < 1e-5) {
+    // Converged when a step is under 1 % of a cell and 1e-4 rad: the bilinear patches make smaller steps
+    // oscillate by sub-millimetre amounts without ever settling exactly.
+    if (std::hypot(delta(0), delta(1)) * inv < 1e-2 && std::abs(delta(2)) < 1e-4) {
       r.converged = true;
       ++r.iterations;
       break;
