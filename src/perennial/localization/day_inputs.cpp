@@ -15,14 +15,6 @@
 namespace perennial::localization {
 namespace {
 
-Eigen::Isometry3d to_isometry(const sensor::Extrinsics& e) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(e.x, e.y, e.z);
-  return T;
-}
 
 filter::Trajectory true_trajectory(const std::vector<sensor::TruePose>& rows) {
   std::vector<filter::TimedPose> poses;
@@ -97,7 +89,7 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
     ov.ego_max_x_m = day.vehicle.length_m - day.vehicle.rear_overhang_m + 0.2;
     ov.ego_half_width_m = 0.5 * day.vehicle.width_m + 0.2;
   }
-  const sensor::OccupancyVectorBuilder builder(ov, to_isometry(day.T_car_lidar));
+  const sensor::OccupancyVectorBuilder builder(ov, day.T_car_lidar.isometry());
   const auto pose_at = [&](double t) { return *odom_trajectory.at(t, filter::Extrapolation::kClamp); };
   const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
   while (auto revolution = reader.next()) {

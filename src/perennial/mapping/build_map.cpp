@@ -32,14 +32,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-Eigen::Isometry3d isometry_of(const sensor::Extrinsics& e) {
-  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.linear() = (Eigen::AngleAxisd(e.yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(e.pitch, Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(e.roll, Eigen::Vector3d::UnitX()))
-                   .toRotationMatrix();
-  T.translation() = Eigen::Vector3d(e.x, e.y, e.z);
-  return T;
-}
 
 bool usable_fix(const sensor::GpsFix& f, bool rtk_only) {
   if (f.quality == sensor::GpsFix::Quality::kNone) return false;
@@ -152,7 +144,7 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
     options.builder.project = false;
   }
   MapBuilder builder(cache ? &*cache : nullptr, options.builder);
-  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, isometry_of(ds.T_car_lidar));
+  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, ds.T_car_lidar.isometry());
   sensor::Vlp16PcapReader reader(ds.files.lidar_pcap);
   const auto pose_at = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
   const sensor::VehicleGeometry& v = ds.vehicle;

@@ -2,6 +2,7 @@
 // One day folder of the campaign: dataset.yaml (what, when, where, calibration, rates, noise, files) next
 // to the recordings (lidar.pcap, wheel_speeds.csv, imu.csv, gps.csv and, for simulated days, true_pose.csv).
 // The localization pipeline reads days only through load_day_dataset() + the CSV readers of csv_io.hpp.
+#include <Eigen/Geometry>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -17,6 +18,15 @@ namespace perennial::sensor {
 struct Extrinsics {
   double x = 0.0, y = 0.0, z = 0.0;
   double roll = 0.0, pitch = 0.0, yaw = 0.0;
+  /// The same transform as a matrix (R = Rz(yaw) Ry(pitch) Rx(roll), then the translation).
+  [[nodiscard]] Eigen::Isometry3d isometry() const {
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+                  Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+                     .toRotationMatrix();
+    T.translation() = Eigen::Vector3d(x, y, z);
+    return T;
+  }
 };
 
 struct Vec3d {
