@@ -14,17 +14,25 @@ RevolutionAssembler::RevolutionAssembler(double cut_angle_deg) : cut_rad_(cut_an
 void RevolutionAssembler::add(const std::vector<LidarPoint>& points, const std::vector<SequenceStart>& sequences,
                               std::vector<LidarRevolution>& done) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  // Points are copied in one range per sweep piece (not per sequence): a packet holds 24 sequences and
+  // wraps at most once.
+  std::size_t piece_begin = sequences.empty() ? points.size() : sequences.front().first_point;
   for (std::size_t s = 0; s < sequences.size(); ++s) {
-    double rel = std::fmod(sequences[s].azimuth_rad - cut_rad_ + kTwoPi, kTwoPi);
+    double rel = sequences[s].azimuth_rad - cut_rad_;
+    if (rel < 0.0) rel += kTwoPi;
+    if (rel >= kTwoPi || rel < 0.0) rel = std::fmod(rel + kTwoPi, kTwoPi);
     // A wrap is a jump back by most of a turn; small backward jitter is not a new sweep.
-    if (has_sequence_ && rel < previous_rel_ - std::numbers::pi) close(true, done);
+    if (has_sequence_ && rel < previous_rel_ - std::numbers::pi) {
+      current_.points.insert(current_.points.end(), points.begin() + piece_begin, points.begin() + sequences[s].first_point);
+      piece_begin = sequences[s].first_point;
+      close(true, done);
+    }
     if (!has_sequence_) current_.start_time = sequences[s].time;
     current_.end_time = sequences[s].time;
     has_sequence_ = true;
     previous_rel_ = rel;
-    const std::size_t end = s + 1 < sequences.size() ? sequences[s + 1].first_point : points.size();
-    current_.points.insert(current_.points.end(), points.begin() + sequences[s].first_point, points.begin() + end);
   }
+  current_.points.insert(current_.points.end(), points.begin() + piece_begin, points.end());
 }
 
 void RevolutionAssembler::interrupt(std::vector<LidarRevolution>& done) {
