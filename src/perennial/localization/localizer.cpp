@@ -69,7 +69,8 @@ OccupancyVector Localizer::thinned(const OccupancyVector& scan) {
   return out;
 }
 
-ScanOutcome Localizer::process(double stamp, const std::function<OccupancyVector()>& make_scan) {
+ScanOutcome Localizer::process(const OccupancyVector& scan) {
+  const double stamp = scan.stamp;
   using Clock = std::chrono::steady_clock;
   const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   ScanOutcome out;
@@ -81,7 +82,7 @@ ScanOutcome Localizer::process(double stamp, const std::function<OccupancyVector
   OccupancyVector v;
   if (due) {
     const auto t0 = Clock::now();
-    v = thinned(make_scan());
+    v = thinned(scan);
     times_.occupancy_vector += seconds(t0, Clock::now());
   }
   if (due && !v.points.empty()) {

@@ -4,7 +4,6 @@
 // matching index passes the threshold, the match updates the filter; every 5 m of accepted matching the
 // map frame at the estimated pose updates the tiles (eq. 2), never while matches are being rejected.
 // No file I/O here: the drive pipeline (drive.hpp) feeds it.
-#include <functional>
 #include <random>
 
 #include "perennial/core/occupancy_vector.hpp"
@@ -43,13 +42,8 @@ class Localizer {
 
   /// Odometry since the previous call (distance, heading change, time).
   void predict(const filter::OdometryIncrement& increment);
-  /// One revolution at `stamp` (after predict() up to that time). `make_scan` builds its occupancy vector
-  /// (car frame, at `stamp`) and is called only when the scan is matched: most scans are not.
-  ScanOutcome process(double stamp, const std::function<OccupancyVector()>& make_scan);
-  /// Same, with the occupancy vector already built.
-  ScanOutcome process(const OccupancyVector& scan) {
-    return process(scan.stamp, [&] { return scan; });
-  }
+  /// One revolution's occupancy vector (car frame, at `scan.stamp`, after predict() up to that time).
+  ScanOutcome process(const OccupancyVector& scan);
 
   /// Time spent per stage [s] (occupancy vectors, sub-map assembly, matching, map update).
   struct StageTimes {
