@@ -55,13 +55,14 @@ void BM_MatchingIndexFast(benchmark::State& state) {
     double best = 0.0;
     for (int k = 0; k < yaws; ++k) {
       eval.set_rotation(pts, 0.01 * k);
-      for (int i = k; i < poses; i += yaws) best = std::max(best, eval.evaluate(offsets[i].first, offsets[i].second).index);
+      for (int i = k; i < poses; i += yaws)
+        best = std::max(best, eval.evaluate(offsets[i].first, offsets[i].second).index);
     }
     benchmark::DoNotOptimize(best);
   }
   state.SetItemsProcessed(state.iterations() * state.range(0) * poses);
-  state.counters["point_poses_per_s"] =
-      benchmark::Counter(static_cast<double>(state.range(0) * poses), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["point_poses_per_s"] = benchmark::Counter(static_cast<double>(state.range(0) * poses),
+                                                           benchmark::Counter::kIsIterationInvariantRate);
 }
 BENCHMARK(BM_MatchingIndexFast)
     ->ArgNames({"points", "poses", "alpha"})
@@ -81,14 +82,19 @@ void BM_MatchingIndexReference(benchmark::State& state) {
   for (auto _ : state) {
     double best = 0.0;
     for (int i = 0; i < poses; ++i)
-      best = std::max(best, matching::matching_index_reference(m, pts, Pose2{0.01 * i, -0.02 * i, 0.001 * i}, 0.0).index);
+      best = std::max(
+          best, matching::matching_index_reference(m, pts, Pose2{0.01 * i, -0.02 * i, 0.001 * i}, 0.0).index);
     benchmark::DoNotOptimize(best);
   }
   state.SetItemsProcessed(state.iterations() * state.range(0) * poses);
-  state.counters["point_poses_per_s"] =
-      benchmark::Counter(static_cast<double>(state.range(0) * poses), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["point_poses_per_s"] = benchmark::Counter(static_cast<double>(state.range(0) * poses),
+                                                           benchmark::Counter::kIsIterationInvariantRate);
 }
-BENCHMARK(BM_MatchingIndexReference)->ArgNames({"points", "poses"})->Args({2000, 100})->Args({20000, 100})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchingIndexReference)
+    ->ArgNames({"points", "poses"})
+    ->Args({2000, 100})
+    ->Args({20000, 100})
+    ->Unit(benchmark::kMillisecond);
 
 /// Eq. 2 update: build the map frame (ray tracing) of one scan and apply it to the cached tiles.
 void BM_MapFrameUpdate(benchmark::State& state) {

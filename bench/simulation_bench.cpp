@@ -38,17 +38,23 @@ void BM_RayCastFullLot(benchmark::State& state) {
   double t = 5.0;
   for (auto _ : state) {
     // 0.1 s of sweep (one revolution) per iteration, moving along the drive.
-    const auto stats = lidar.run(drive.trajectory, nullptr, 0.0, t, t + 0.1, 0.0, rng,
-                                 [](double, double, const std::array<float, 16>& r, const std::array<std::uint8_t, 16>&) {
-                                   benchmark::DoNotOptimize(r.data());
-                                 });
+    const auto stats =
+        lidar.run(drive.trajectory, nullptr, 0.0, t, t + 0.1, 0.0, rng,
+                  [](double, double, const std::array<float, 16>& r, const std::array<std::uint8_t, 16>&) {
+                    benchmark::DoNotOptimize(r.data());
+                  });
     rays += stats.rays;
     t += 0.5;
     if (t > drive.trajectory.duration() - 1.0) t = 5.0;
   }
   state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_RayCastFullLot)->Args({10, 40})->Args({20, 40})->Args({10, 80})->Args({20, 80})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RayCastFullLot)
+    ->Args({10, 40})
+    ->Args({20, 40})
+    ->Args({10, 80})
+    ->Args({20, 80})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_SimulateDefaultDay(benchmark::State& state) {
   const auto dir = std::filesystem::temp_directory_path() / "perennial_simulation_bench";

@@ -1,10 +1,10 @@
 // VLP-16 front end throughput: packet decoding (packets/s, points/s), whole-pcap reading, and the
 // occupancy vector of one revolution. The sensor makes 754 packets/s (single return) or 1508 (dual).
 #include <benchmark/benchmark.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
-#include <unistd.h>
 
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 #include "perennial/sensor/velodyne/vlp16_decoder.hpp"
@@ -21,7 +21,8 @@ Vlp16Payload full_packet(ReturnMode mode) {
   std::array<FiringSequence, 24> seq{};
   for (int s = 0; s < 24; ++s) {
     seq[s].azimuth_deg = mode == ReturnMode::kDual ? 0.4 * (s / 4) : 0.2 * s;
-    for (int l = 0; l < 16; ++l) seq[s].range_m[l] = 5.0f + 0.37f * static_cast<float>(l + (s % 4 == 2 ? 3 : 0));
+    for (int l = 0; l < 16; ++l)
+      seq[s].range_m[l] = 5.0f + 0.37f * static_cast<float>(l + (s % 4 == 2 ? 3 : 0));
   }
   return encode_vlp16_packet(seq, 123456, mode);
 }
@@ -40,7 +41,8 @@ void decode(benchmark::State& state, ReturnMode mode) {
     benchmark::DoNotOptimize(points.data());
     total += points.size();
   }
-  state.counters["packets/s"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["packets/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["points/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
 }
 void BM_DecodePacketStrongest(benchmark::State& state) { decode(state, ReturnMode::kStrongest); }
@@ -50,7 +52,8 @@ BENCHMARK(BM_DecodePacketDual);
 
 // Reading a pcap end to end (libpcap, checks, decoding, revolutions): 1 s of data, 754 packets.
 void BM_ReadPcap(benchmark::State& state) {
-  const auto file = std::filesystem::temp_directory_path() / ("perennial_bench_" + std::to_string(::getpid()) + ".pcap");
+  const auto file =
+      std::filesystem::temp_directory_path() / ("perennial_bench_" + std::to_string(::getpid()) + ".pcap");
   {
     Vlp16PcapWriter writer(file);
     std::array<float, 16> r{};
@@ -58,7 +61,8 @@ void BM_ReadPcap(benchmark::State& state) {
     const std::array<std::uint8_t, 16> in{};
     const double step = 360.0 * 10.0 * vlp16::kSequencePeriod_s;
     for (int s = 0; s < 754 * 24; ++s)
-      writer.add_firing_sequence(1700000000.0 + s * vlp16::kSequencePeriod_s, std::fmod(step * s, 360.0), r, in);
+      writer.add_firing_sequence(1700000000.0 + s * vlp16::kSequencePeriod_s, std::fmod(step * s, 360.0), r,
+                                 in);
   }
   std::size_t packets = 0, points = 0;
   for (auto _ : state) {
@@ -92,8 +96,9 @@ void BM_OccupancyVector(benchmark::State& state) {
   const OccupancyVectorBuilder builder({}, T);
   const auto pose = [](double t) { return perennial::Pose2{5.0 * t, 0.0, 0.2 * t}; };
   for (auto _ : state) benchmark::DoNotOptimize(builder.build(rev, pose).points.data());
-  state.counters["points/s"] = benchmark::Counter(static_cast<double>(rev.points.size()) * static_cast<double>(state.iterations()),
-                                                  benchmark::Counter::kIsRate);
+  state.counters["points/s"] =
+      benchmark::Counter(static_cast<double>(rev.points.size()) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_OccupancyVector)->Unit(benchmark::kMicrosecond);
 

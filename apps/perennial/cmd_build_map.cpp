@@ -25,25 +25,30 @@ struct BuildMapArgs {
 
 void print_report(const perennial::mapping::BuildMapReport& r, bool carmen) {
   const auto& b = r.builder;
-  fmt::print("{}: {} scans, {} frames ({} between frames, {} without pose), {} matches ({} rejected), {} buffers\n",
-             carmen ? "log" : "day", b.scans, b.frames, b.between_frames, b.skipped_no_pose, b.matches,
-             b.matches_rejected, b.buffers);
+  fmt::print(
+      "{}: {} scans, {} frames ({} between frames, {} without pose), {} matches ({} rejected), {} buffers\n",
+      carmen ? "log" : "day", b.scans, b.frames, b.between_frames, b.skipped_no_pose, b.matches,
+      b.matches_rejected, b.buffers);
   if (!carmen)
-    fmt::print("lidar: {} revolutions ({} partial skipped), {} points on the car body dropped\n", r.revolutions,
-               r.incomplete_revolutions, r.vehicle_points_dropped);
+    fmt::print("lidar: {} revolutions ({} partial skipped), {} points on the car body dropped\n",
+               r.revolutions, r.incomplete_revolutions, r.vehicle_points_dropped);
   else
-    fmt::print("carmen: {} FLASER, {} ROBOTLASER1, {} ODOM; {} scan stamps and {} odometry stamps go backwards "
-               "(kept in file order)\n",
-               r.carmen.flaser, r.carmen.robotlaser, r.carmen.odom, r.carmen.scan_stamps_backwards,
-               r.carmen.odom_stamps_backwards);
+    fmt::print(
+        "carmen: {} FLASER, {} ROBOTLASER1, {} ODOM; {} scan stamps and {} odometry stamps go backwards "
+        "(kept in file order)\n",
+        r.carmen.flaser, r.carmen.robotlaser, r.carmen.odom, r.carmen.scan_stamps_backwards,
+        r.carmen.odom_stamps_backwards);
   if (b.buffers > 0 && !carmen)
-    fmt::print("relaxation: correction mean {:.4f} m, max {:.4f} m, max {:.5f} rad; mean RMS residual to GPS {:.4f} m\n",
-               b.mean_correction_m, b.max_correction_m, b.max_correction_rad, b.mean_rms_residual_m);
+    fmt::print(
+        "relaxation: correction mean {:.4f} m, max {:.4f} m, max {:.5f} rad; mean RMS residual to GPS {:.4f} "
+        "m\n",
+        b.mean_correction_m, b.max_correction_m, b.max_correction_rad, b.mean_rms_residual_m);
   if (r.frame_position_error_m)
-    fmt::print("frame pose error vs truth: position mean {:.4f} m, max {:.4f} m, rms {:.4f} m; yaw mean {:.5f} rad, "
-               "max {:.5f} rad ({} frames)\n",
-               r.frame_position_error_m->mean, r.frame_position_error_m->max, r.frame_position_error_m->rms,
-               r.frame_yaw_error_rad->mean, r.frame_yaw_error_rad->max, r.frame_position_error_m->count);
+    fmt::print(
+        "frame pose error vs truth: position mean {:.4f} m, max {:.4f} m, rms {:.4f} m; yaw mean {:.5f} rad, "
+        "max {:.5f} rad ({} frames)\n",
+        r.frame_position_error_m->mean, r.frame_position_error_m->max, r.frame_position_error_m->rms,
+        r.frame_yaw_error_rad->mean, r.frame_yaw_error_rad->max, r.frame_position_error_m->count);
   fmt::print("map: {} tiles, {} cells changed; {:.1f} s\n", r.tiles, b.cells_changed, r.seconds);
 }
 
@@ -52,10 +57,15 @@ void run_build_map(BuildMapArgs a) {
   const std::filesystem::path input(a.dataset);
   const bool carmen = mp::is_carmen_log(input);
   if (!carmen && !std::filesystem::is_directory(input))
-    throw perennial::InputError(fmt::format("{}: neither a day folder nor a CARMEN log (.clf[.gz|.bz2])", a.dataset));
-  if (a.spacing == "pi/n") a.options.carmen.spacing = mp::BeamSpacing::kPiOverN;
-  else if (a.spacing == "pi/(n-1)") a.options.carmen.spacing = mp::BeamSpacing::kPiOverNMinus1;
-  else throw perennial::OptionsError(fmt::format("--beam-spacing: '{}' is neither pi/n nor pi/(n-1)", a.spacing));
+    throw perennial::InputError(
+        fmt::format("{}: neither a day folder nor a CARMEN log (.clf[.gz|.bz2])", a.dataset));
+  if (a.spacing == "pi/n")
+    a.options.carmen.spacing = mp::BeamSpacing::kPiOverN;
+  else if (a.spacing == "pi/(n-1)")
+    a.options.carmen.spacing = mp::BeamSpacing::kPiOverNMinus1;
+  else
+    throw perennial::OptionsError(
+        fmt::format("--beam-spacing: '{}' is neither pi/n nor pi/(n-1)", a.spacing));
   a.options.grid.tile_size_m = a.tile_size;
   a.options.grid.resolution_m = a.resolution > 0.0 ? a.resolution : (carmen ? 0.05 : 0.10);
   if (!a.poses.empty()) a.options.poses = a.poses;
@@ -77,25 +87,32 @@ void run_build_map(BuildMapArgs a) {
 const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   auto args = std::make_shared<BuildMapArgs>();
   auto& o = args->options;
-  CLI::App* cmd = app.add_subcommand("build-map", "Build a geo-referenced tile map from a day folder or a CARMEN log");
-  cmd->add_option("--dataset", args->dataset, "Day folder (dataset.yaml) or CARMEN log (.clf, .clf.gz, .clf.bz2)")
+  CLI::App* cmd =
+      app.add_subcommand("build-map", "Build a geo-referenced tile map from a day folder or a CARMEN log");
+  cmd->add_option("--dataset", args->dataset,
+                  "Day folder (dataset.yaml) or CARMEN log (.clf, .clf.gz, .clf.bz2)")
       ->required();
   cmd->add_option("--out", args->out, "Map folder to create (map.yaml, tiles/)");
   cmd->add_option("--poses", args->poses, "Build from these poses (TUM or `t x y theta`), without matching");
   cmd->add_option("--trajectory-out", args->trajectory_out, "Write the pose of every scan used (TUM)");
   cmd->add_option("--resolution", args->resolution, "Cell size [m] (default 0.10; 0.05 for CARMEN logs)");
   cmd->add_option("--tile-size", args->tile_size, "Tile side [m]")->capture_default_str();
-  cmd->add_option("--buffer", o.builder.buffer_size, "Frames per relaxation buffer (paper: 20)")->capture_default_str();
+  cmd->add_option("--buffer", o.builder.buffer_size, "Frames per relaxation buffer (paper: 20)")
+      ->capture_default_str();
   cmd->add_option("--delta", o.builder.update.delta, "Eq. 2 increment per frame")->capture_default_str();
-  cmd->add_option("--frame-resolution", o.builder.scan_to_scan.resolution_m, "Cell size of the matched map frames [m]")
+  cmd->add_option("--frame-resolution", o.builder.scan_to_scan.resolution_m,
+                  "Cell size of the matched map frames [m]")
       ->capture_default_str();
   cmd->add_option("--min-frame-distance", o.builder.min_frame_distance_m,
-                  "A scan becomes a frame after this much motion [m] (0: every scan)")->capture_default_str();
-  cmd->add_option("--min-frame-yaw", o.builder.min_frame_yaw_rad, "... or this much turn [rad]")->capture_default_str();
+                  "A scan becomes a frame after this much motion [m] (0: every scan)")
+      ->capture_default_str();
+  cmd->add_option("--min-frame-yaw", o.builder.min_frame_yaw_rad, "... or this much turn [rad]")
+      ->capture_default_str();
   cmd->add_option("--max-scans", o.max_scans, "Stop after this many scans (0 = all)")->capture_default_str();
   cmd->add_option("--max-range", o.occupancy.max_range_m, "VLP-16 points farther than this are dropped [m]")
       ->capture_default_str();
-  cmd->add_option("--beam-spacing", args->spacing, "CARMEN FLASER beam step: pi/n or pi/(n-1)")->capture_default_str();
+  cmd->add_option("--beam-spacing", args->spacing, "CARMEN FLASER beam step: pi/n or pi/(n-1)")
+      ->capture_default_str();
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
   cmd->callback([args] { run_build_map(*args); });
 });

@@ -40,7 +40,8 @@ void run_relations(const EvaluateArgs& a) {
              e.interpolated_poses);
   fmt::print("translational error: {:.4f} +- {:.4f} m\n", e.translation_m.mean, e.translation_m.std);
   fmt::print("rotational error: {:.4f} +- {:.4f} deg\n", e.rotation_deg.mean, e.rotation_deg.std);
-  if (e.used == 0) throw perennial::InputError("no relation could be evaluated (stamps do not match the trajectory)");
+  if (e.used == 0)
+    throw perennial::InputError("no relation could be evaluated (stamps do not match the trajectory)");
 }
 
 std::vector<perennial::mapping::Polygon> polygons(const std::vector<perennial::simulation::Footprint>& f) {
@@ -54,11 +55,13 @@ void run_map(const EvaluateArgs& a) {
   const std::filesystem::path dir(a.campaign);
   const std::filesystem::path manifest_file = dir / "manifest.yaml";
   if (!std::filesystem::exists(manifest_file))
-    throw perennial::InputError(fmt::format("{}: no manifest.yaml (not a simulated campaign folder)", a.campaign));
+    throw perennial::InputError(
+        fmt::format("{}: no manifest.yaml (not a simulated campaign folder)", a.campaign));
   const YAML::Node manifest = YAML::LoadFile(manifest_file.string());
   const auto seed = manifest["seed"].as<std::uint64_t>();
   const int days = manifest["days"].as<int>();
-  if (a.day < 1 || a.day > days) throw perennial::OptionsError(fmt::format("--day {}: the campaign has {} days", a.day, days));
+  if (a.day < 1 || a.day > days)
+    throw perennial::OptionsError(fmt::format("--day {}: the campaign has {} days", a.day, days));
   std::string first_date = "2021-04-06";
   if (manifest["day_list"] && manifest["day_list"].size() > 0)
     first_date = manifest["day_list"][0]["local_time"].as<std::string>().substr(0, 10);
@@ -66,35 +69,44 @@ void run_map(const EvaluateArgs& a) {
   const std::vector<sim::DaySchedule> schedule = sim::make_schedule(days, seed, first_date);
   const sim::DayPlan plan = sim::plan_day(world, schedule[static_cast<std::size_t>(a.day - 1)], seed);
   const perennial::map::TileStore store = perennial::map::TileStore::open(a.map);
-  const auto r = perennial::mapping::check_map_against_truth(store, polygons(sim::fixed_structure_footprints(world)),
-                                                             polygons(sim::structure_footprints(world)),
-                                                             polygons(sim::parked_vehicle_footprints(plan)), a.truth);
-  fmt::print("day {}: {} parked vehicles; occupied = value > {}, tolerance {:.2f} m\n", a.day, plan.parked.size(),
-             a.truth.occupied_above, a.truth.tolerance_m);
-  fmt::print("fixed-structure outline cells observed: {}; occupied {} (recall {:.2f} %), occupied within one cell {} "
-             "({:.2f} %)\n",
-             r.structure_cells, r.structure_occupied, 100.0 * r.recall(), r.structure_occupied_near,
-             100.0 * r.recall_near());
-  fmt::print("occupied cells: {}; on structures {}, on parked vehicles {}, neither {} ({:.2f} %)\n", r.occupied_cells,
-             r.occupied_structure, r.occupied_parked, r.occupied_other, 100.0 * r.spurious_share());
+  const auto r = perennial::mapping::check_map_against_truth(
+      store, polygons(sim::fixed_structure_footprints(world)), polygons(sim::structure_footprints(world)),
+      polygons(sim::parked_vehicle_footprints(plan)), a.truth);
+  fmt::print("day {}: {} parked vehicles; occupied = value > {}, tolerance {:.2f} m\n", a.day,
+             plan.parked.size(), a.truth.occupied_above, a.truth.tolerance_m);
+  fmt::print(
+      "fixed-structure outline cells observed: {}; occupied {} (recall {:.2f} %), occupied within one cell "
+      "{} "
+      "({:.2f} %)\n",
+      r.structure_cells, r.structure_occupied, 100.0 * r.recall(), r.structure_occupied_near,
+      100.0 * r.recall_near());
+  fmt::print("occupied cells: {}; on structures {}, on parked vehicles {}, neither {} ({:.2f} %)\n",
+             r.occupied_cells, r.occupied_structure, r.occupied_parked, r.occupied_other,
+             100.0 * r.spurious_share());
 }
 
 const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   auto args = std::make_shared<EvaluateArgs>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Benchmark metrics of trajectories and maps");
   cmd->require_subcommand(1);
-  CLI::App* rel = cmd->add_subcommand("relations", "Freiburg relation metric of a trajectory (TUM or t x y theta)");
+  CLI::App* rel =
+      cmd->add_subcommand("relations", "Freiburg relation metric of a trajectory (TUM or t x y theta)");
   rel->add_option("TRAJECTORY", args->trajectory, "Estimated poses (TUM or `t x y theta`)")->required();
-  rel->add_option("RELATIONS", args->relations, "Reference relations (`t1 t2 x y z roll pitch yaw`)")->required();
-  rel->add_option("--max-gap", args->max_gap_s, "Interpolate a relation end only between poses this close [s]")
+  rel->add_option("RELATIONS", args->relations, "Reference relations (`t1 t2 x y z roll pitch yaw`)")
+      ->required();
+  rel->add_option("--max-gap", args->max_gap_s,
+                  "Interpolate a relation end only between poses this close [s]")
       ->capture_default_str();
   rel->callback([args] { run_relations(*args); });
   CLI::App* m = cmd->add_subcommand("map", "A built map against a simulated campaign's true footprints");
   m->add_option("MAP", args->map, "Map folder")->required();
-  m->add_option("--campaign", args->campaign, "Campaign folder of `perennial simulate` (manifest.yaml)")->required();
+  m->add_option("--campaign", args->campaign, "Campaign folder of `perennial simulate` (manifest.yaml)")
+      ->required();
   m->add_option("--day", args->day, "Day whose parked vehicles count as expected")->capture_default_str();
-  m->add_option("--occupied-above", args->truth.occupied_above, "Occupied = cell value above this")->capture_default_str();
-  m->add_option("--tolerance", args->truth.tolerance_m, "Occupied cells within this of a footprint belong to it [m]")
+  m->add_option("--occupied-above", args->truth.occupied_above, "Occupied = cell value above this")
+      ->capture_default_str();
+  m->add_option("--tolerance", args->truth.tolerance_m,
+                "Occupied cells within this of a footprint belong to it [m]")
       ->capture_default_str();
   m->callback([args] { run_map(*args); });
 });

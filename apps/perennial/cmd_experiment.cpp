@@ -13,13 +13,13 @@ void run(experiment::ExperimentOptions& o, const std::string& world) {
   if (!world.empty()) o.world = world;
   o.log = [](const std::string& line) { std::cerr << line << std::endl; };
   const experiment::ExperimentResult r = experiment::run_experiment(o);
-  fmt::print("\n{:>4} {:>4} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "case", "day", "occ", "lat_mean", "lat_std",
-             "lon_mean", "lon_std", "max|e|", "diverged");
+  fmt::print("\n{:>4} {:>4} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "case", "day", "occ", "lat_mean",
+             "lat_std", "lon_mean", "lon_std", "max|e|", "diverged");
   for (const auto& row : r.rows) {
     const auto& s = row.summary;
-    fmt::print("{:>4} {:>4} {:>5.0f}% {:>+8.3f} {:>8.3f} {:>+8.3f} {:>8.3f} {:>8.3f} {:>9}\n", row.case_id, row.day,
-               100.0 * row.occupancy, s.lateral.mean, s.lateral.std, s.longitudinal.mean, s.longitudinal.std,
-               s.max_abs_error_m, s.diverged ? "yes" : "no");
+    fmt::print("{:>4} {:>4} {:>5.0f}% {:>+8.3f} {:>8.3f} {:>+8.3f} {:>8.3f} {:>8.3f} {:>9}\n", row.case_id,
+               row.day, 100.0 * row.occupancy, s.lateral.mean, s.lateral.std, s.longitudinal.mean,
+               s.longitudinal.std, s.max_abs_error_m, s.diverged ? "yes" : "no");
   }
   fmt::print("\n");
   for (const auto& f : r.findings) fmt::print("- {}\n", f);
@@ -31,9 +31,10 @@ void run(experiment::ExperimentOptions& o, const std::string& world) {
 const RegisterCommand kRegister([](CLI::App& app) {
   auto o = std::make_shared<experiment::ExperimentOptions>();
   auto world = std::make_shared<std::string>();
-  auto* cmd = app.add_subcommand("experiment",
-                                 "The paper's experiment: simulate the days, build the day-1 map, localize every day in "
-                                 "the three cases, write summary.csv and report/index.html");
+  auto* cmd = app.add_subcommand(
+      "experiment",
+      "The paper's experiment: simulate the days, build the day-1 map, localize every day in "
+      "the three cases, write summary.csv and report/index.html");
   cmd->add_option("--days", o->days, "Days of the campaign")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the simulated campaign")->capture_default_str();
   cmd->add_option("--world", *world, "World YAML (docs/world-format.md); default the built-in lot");
@@ -42,8 +43,10 @@ const RegisterCommand kRegister([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();
   cmd->add_option("--threads", o->threads, "Parallel work")->capture_default_str();
-  cmd->add_option("--route-length", o->route_length_m, "Drive only the first N metres of the route (0 = all)");
-  cmd->add_option("--map-poses", o->map_poses, "Day-1 map from the chain relaxed on RTK (chain) or true poses (truth)")
+  cmd->add_option("--route-length", o->route_length_m,
+                  "Drive only the first N metres of the route (0 = all)");
+  cmd->add_option("--map-poses", o->map_poses,
+                  "Day-1 map from the chain relaxed on RTK (chain) or true poses (truth)")
       ->check(CLI::IsMember({"chain", "truth"}))
       ->capture_default_str();
   cmd->add_flag("!--no-reuse", o->reuse_simulation, "Simulate again even if the days on disk match");

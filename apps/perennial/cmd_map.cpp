@@ -27,8 +27,8 @@ void run_info(const MapArgs& a) {
   fmt::print("map          {}\n", a.dir);
   fmt::print("origin       lat {:.8f} lon {:.8f} alt {:.2f} m (UTM {}{} E {:.2f} N {:.2f})\n", o.latitude_deg,
              o.longitude_deg, o.altitude_m, utm.zone, utm.northern ? 'N' : 'S', utm.easting, utm.northing);
-  fmt::print("tiles        {} occupancy, {} mask ({} m, {} m cells, {}x{} cells each)\n", s.tiles, s.mask_tiles,
-             g.tile_size_m, g.resolution_m, g.cells_per_side(), g.cells_per_side());
+  fmt::print("tiles        {} occupancy, {} mask ({} m, {} m cells, {}x{} cells each)\n", s.tiles,
+             s.mask_tiles, g.tile_size_m, g.resolution_m, g.cells_per_side(), g.cells_per_side());
   if (s.extent) {
     const double r = g.resolution_m;
     fmt::print("extent       x [{:.1f}, {:.1f}] m, y [{:.1f}, {:.1f}] m ({:.0f} x {:.0f} m)\n",
@@ -40,8 +40,8 @@ void run_info(const MapArgs& a) {
   }
   const double total = static_cast<double>(s.cells_occupied + s.cells_free + s.cells_unknown);
   const auto pct = [&](std::uint64_t c) { return total > 0 ? 100.0 * static_cast<double>(c) / total : 0.0; };
-  fmt::print("cells        {:.1f}% occupied, {:.1f}% free, {:.1f}% unknown, {} fixed\n", pct(s.cells_occupied),
-             pct(s.cells_free), pct(s.cells_unknown), s.cells_fixed);
+  fmt::print("cells        {:.1f}% occupied, {:.1f}% free, {:.1f}% unknown, {} fixed\n",
+             pct(s.cells_occupied), pct(s.cells_free), pct(s.cells_unknown), s.cells_fixed);
   fmt::print("memory       {:.2f} MB on disk, {:.2f} MB in memory when all tiles are loaded\n",
              static_cast<double>(s.bytes_on_disk) / 1e6, static_cast<double>(s.bytes_in_memory) / 1e6);
 }

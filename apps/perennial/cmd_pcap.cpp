@@ -31,9 +31,9 @@ struct ExportArgs {
 
 void run_export(const ExportArgs& a) {
   static const std::map<std::string, ReturnSelection> kReturns = {{"all", ReturnSelection::kAll},
-                                                                   {"strongest", ReturnSelection::kStrongest},
-                                                                   {"last", ReturnSelection::kLast},
-                                                                   {"dual", ReturnSelection::kDual}};
+                                                                  {"strongest", ReturnSelection::kStrongest},
+                                                                  {"last", ReturnSelection::kLast},
+                                                                  {"dual", ReturnSelection::kDual}};
   Vlp16PcapOptions options;
   options.decoder.returns = kReturns.at(a.returns);
   if (!a.calibration.empty()) options.decoder.calibration = Vlp16Calibration::load_yaml(a.calibration);
@@ -45,7 +45,9 @@ void run_export(const ExportArgs& a) {
 
   std::error_code ec;
   std::filesystem::create_directories(a.out_dir, ec);
-  if (ec) throw perennial::InputError(fmt::format("{}: cannot create output directory: {}", a.out_dir, ec.message()));
+  if (ec)
+    throw perennial::InputError(
+        fmt::format("{}: cannot create output directory: {}", a.out_dir, ec.message()));
 
   Vlp16PcapReader reader(a.pcap, options);
   std::size_t written = 0, complete = 0, points = 0;
@@ -58,23 +60,27 @@ void run_export(const ExportArgs& a) {
     points += rev->points.size();
   }
   const Vlp16PcapStats& s = reader.stats();
-  std::cout << fmt::format("revolutions: {} written ({} complete of {} read)\n", written, complete, s.revolutions)
-            << fmt::format("points: {}\n", points)
-            << fmt::format("packets: {} records, {} decoded, {} skipped (wrong size {}, other model {}, malformed {}, "
-                           "time backwards {}), {} on other ports, {} not UDP\n",
-                           s.records, s.data_packets, s.skipped(), s.wrong_size, s.other_model, s.malformed,
-                           s.time_backwards, s.other_port, s.non_udp)
-            << fmt::format("gaps: {}\n", s.gaps) << fmt::format("output: {}\n", a.out_dir);
+  std::cout
+      << fmt::format("revolutions: {} written ({} complete of {} read)\n", written, complete, s.revolutions)
+      << fmt::format("points: {}\n", points)
+      << fmt::format(
+             "packets: {} records, {} decoded, {} skipped (wrong size {}, other model {}, malformed {}, "
+             "time backwards {}), {} on other ports, {} not UDP\n",
+             s.records, s.data_packets, s.skipped(), s.wrong_size, s.other_model, s.malformed,
+             s.time_backwards, s.other_port, s.non_udp)
+      << fmt::format("gaps: {}\n", s.gaps) << fmt::format("output: {}\n", a.out_dir);
 }
 
 const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   CLI::App* pcap = app.add_subcommand("pcap", "Velodyne VLP-16 recordings (pcap)");
   pcap->require_subcommand(1);
   auto args = std::make_shared<ExportArgs>();
-  CLI::App* exp = pcap->add_subcommand("export", "Write each revolution as a binary PCD (x y z intensity ring time)");
+  CLI::App* exp =
+      pcap->add_subcommand("export", "Write each revolution as a binary PCD (x y z intensity ring time)");
   exp->add_option("pcap", args->pcap, "VLP-16 pcap file")->required()->check(CLI::ExistingFile);
   exp->add_option("--out", args->out_dir, "Output directory (created)")->required();
-  exp->add_option("--calibration", args->calibration, "velodyne_pointcloud YAML calibration (default: factory VLP-16)")
+  exp->add_option("--calibration", args->calibration,
+                  "velodyne_pointcloud YAML calibration (default: factory VLP-16)")
       ->check(CLI::ExistingFile);
   exp->add_option("--return", args->returns, "Returns to keep")
       ->check(CLI::IsMember({"all", "strongest", "last", "dual"}))
@@ -84,12 +90,15 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
       ->capture_default_str();
   exp->add_option("--min-range", args->min_range_m, "Minimum range [m]")->capture_default_str();
   exp->add_option("--max-range", args->max_range_m, "Maximum range [m]")->capture_default_str();
-  exp->add_option("--time-source", args->time_source,
-                  "sensor: packet clock + record hour (GPS-synced sensor); recorder: aligned to the pcap clock")
+  exp->add_option(
+         "--time-source", args->time_source,
+         "sensor: packet clock + record hour (GPS-synced sensor); recorder: aligned to the pcap clock")
       ->check(CLI::IsMember({"sensor", "recorder"}))
       ->capture_default_str();
-  exp->add_flag("--strict", args->strict, "Fail on the first packet that is not VLP-16 data instead of skipping it");
-  exp->add_flag("--complete-only", args->complete_only, "Skip the partial first/last revolutions and those with gaps");
+  exp->add_flag("--strict", args->strict,
+                "Fail on the first packet that is not VLP-16 data instead of skipping it");
+  exp->add_flag("--complete-only", args->complete_only,
+                "Skip the partial first/last revolutions and those with gaps");
   exp->callback([args] { run_export(*args); });
 });
 

@@ -29,14 +29,15 @@ void run_simulate(const SimulateArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   options.on_day_done = [t0](const sim::DayReport& r, int done, int total) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    fmt::print("day {}/{} done: {} ({}, {} parked, {:.0f} % full, {:.0f} m in {:.0f} s, {} packets, GPS {} fixed "
-               "{} float {} lost) in {:.1f} s, elapsed {:.1f} s\n",
-               done, total, r.folder, r.local_time, r.parked, 100.0 * r.occupancy, r.distance_m, r.duration_s,
-               r.packets, r.gps.fixed, r.gps.floating, r.gps.missing, r.wall_seconds, elapsed);
+    fmt::print(
+        "day {}/{} done: {} ({}, {} parked, {:.0f} % full, {:.0f} m in {:.0f} s, {} packets, GPS {} fixed "
+        "{} float {} lost) in {:.1f} s, elapsed {:.1f} s\n",
+        done, total, r.folder, r.local_time, r.parked, 100.0 * r.occupancy, r.distance_m, r.duration_s,
+        r.packets, r.gps.fixed, r.gps.floating, r.gps.missing, r.wall_seconds, elapsed);
     std::fflush(stdout);
   };
-  fmt::print("simulating {} day(s) of '{}' ({} spaces) into {} with {} thread(s), seed {}\n", options.days, world.name,
-             world.spaces.size(), a.out, options.threads, options.seed);
+  fmt::print("simulating {} day(s) of '{}' ({} spaces) into {} with {} thread(s), seed {}\n", options.days,
+             world.name, world.spaces.size(), a.out, options.threads, options.seed);
   const auto reports = sim::simulate_campaign(world, options, a.out);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fmt::print("done: {} day(s) in {:.1f} s; manifest {}\n", reports.size(), total,
@@ -48,12 +49,15 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a campaign of drives in a changing parking lot");
   cmd->add_option("--out", args->out, "Output folder (world/, day-NN/, manifest.yaml)")->required();
   cmd->add_option("--days", args->options.days, "Number of days")->capture_default_str();
-  cmd->add_option("--seed", args->options.seed, "Random seed (same seed, same campaign)")->capture_default_str();
-  cmd->add_option("--world", args->world_file, "World YAML file (docs/world-format.md); default: the built-in lot");
+  cmd->add_option("--seed", args->options.seed, "Random seed (same seed, same campaign)")
+      ->capture_default_str();
+  cmd->add_option("--world", args->world_file,
+                  "World YAML file (docs/world-format.md); default: the built-in lot");
   cmd->add_option("--threads", args->options.threads, "Days simulated in parallel")->capture_default_str();
   cmd->add_option("--first-date", args->options.first_date, "Date of day 1 (YYYY-MM-DD); weekdays follow")
       ->capture_default_str();
-  cmd->add_option("--route-length", args->route_length_m, "Drive only the first N metres of the route (0 = all)");
+  cmd->add_option("--route-length", args->route_length_m,
+                  "Drive only the first N metres of the route (0 = all)");
   cmd->add_flag("--no-lidar", args->no_lidar, "Skip the VLP-16 (empty lidar.pcap), proprioceptive data only");
   cmd->callback([args] { run_simulate(*args); });
 });

@@ -16,7 +16,9 @@ inline std::vector<CommandInstaller>& command_installers() {
 }
 
 struct RegisterCommand {
-  explicit RegisterCommand(CommandInstaller installer) { command_installers().push_back(std::move(installer)); }
+  explicit RegisterCommand(CommandInstaller installer) {
+    command_installers().push_back(std::move(installer));
+  }
 };
 
 /// Set by a command callback to the process exit code it wants (0 by default).

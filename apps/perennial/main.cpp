@@ -12,7 +12,8 @@ int main(int argc, char** argv) {
   CLI::App app{"perennial: long-term map-based LiDAR localization in changing environments"};
   app.set_version_flag("--version", std::string(PERENNIAL_VERSION));
   app.require_subcommand(1);
-  app.add_flag_callback("-v,--verbose", [] { spdlog::set_level(spdlog::level::debug); }, "Log debug messages");
+  app.add_flag_callback(
+      "-v,--verbose", [] { spdlog::set_level(spdlog::level::debug); }, "Log debug messages");
   for (auto& install : perennial::cli::command_installers()) install(app);
   try {
     app.parse(argc, argv);

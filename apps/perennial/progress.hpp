@@ -17,7 +17,8 @@ class Progress {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double left = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
     const int width = 30, filled = static_cast<int>(fraction * width);
-    std::fprintf(stderr, "\r%s [%s%s] %3.0f%%  %.0f s left ", label_.c_str(), std::string(static_cast<std::size_t>(filled), '#').c_str(),
+    std::fprintf(stderr, "\r%s [%s%s] %3.0f%%  %.0f s left ", label_.c_str(),
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(),
                  std::string(static_cast<std::size_t>(width - filled), ' ').c_str(), fraction * 100.0, left);
     shown_ = true;
   }

@@ -13,8 +13,8 @@ Georeference::Georeference() : Georeference(GeoPoint{47.24880, -1.55000, 40.0}) 
 
 Georeference::Georeference(GeoPoint origin)
     : origin_(origin),
-      impl_(std::make_unique<Impl>(
-          Impl{GeographicLib::LocalCartesian(origin.latitude_deg, origin.longitude_deg, origin.altitude_m)})) {}
+      impl_(std::make_unique<Impl>(Impl{
+          GeographicLib::LocalCartesian(origin.latitude_deg, origin.longitude_deg, origin.altitude_m)})) {}
 
 Georeference::Georeference(const Georeference& other) : Georeference(other.origin_) {}
 

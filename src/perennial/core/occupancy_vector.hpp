@@ -15,9 +15,9 @@ struct Point2f {
 };
 
 struct OccupancyVector {
-  double stamp = 0.0;                 ///< time of the revolution's reference instant [s]
-  std::vector<Point2f> points;        ///< hits in the car frame [m]
-  Vec2 sensor_origin_car{};           ///< where the rays start, in the car frame [m] (LiDAR mount)
+  double stamp = 0.0;           ///< time of the revolution's reference instant [s]
+  std::vector<Point2f> points;  ///< hits in the car frame [m]
+  Vec2 sensor_origin_car{};     ///< where the rays start, in the car frame [m] (LiDAR mount)
   /// Per point (or empty: 0 for all): the fraction of the sensor -> point segment after which the beam is
   /// inside the height band. Before it the beam passed above (or below) the band -- over a parked car, say --
   /// and observed nothing about the 2D map there, so the map update frees cells only after it.

@@ -9,8 +9,8 @@
 #include <mutex>
 
 #include "perennial/core/error.hpp"
-#include "perennial/map/fixed_mask.hpp"
 #include "perennial/evaluation/tum.hpp"
+#include "perennial/map/fixed_mask.hpp"
 #include "perennial/map/map_summary.hpp"
 #include "perennial/sensor/dataset/csv_io.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
@@ -65,7 +65,8 @@ void ExperimentOptions::validate() const {
   for (int c : cases)
     if (c < 1 || c > 3) throw OptionsError(fmt::format("experiment: case {} is not 1, 2 or 3", c));
   if (threads < 1) throw OptionsError("experiment: --threads must be >= 1");
-  if (map_poses != "chain" && map_poses != "truth") throw OptionsError("experiment: --map-poses is chain or truth");
+  if (map_poses != "chain" && map_poses != "truth")
+    throw OptionsError("experiment: --map-poses is chain or truth");
   localizer.validate();
 }
 
@@ -79,7 +80,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   fs::create_directories(o.out);
 
   // 1. The days: simulated, or reused when the campaign on disk is the same.
-  const simulation::World world = o.world ? simulation::read_world_yaml(*o.world) : simulation::default_world();
+  const simulation::World world =
+      o.world ? simulation::read_world_yaml(*o.world) : simulation::default_world();
   const fs::path sim_dir = o.out / "sim";
   auto t = Clock::now();
   std::vector<double> occupancy;
@@ -93,8 +95,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     so.threads = o.threads;
     so.max_route_length_m = o.route_length_m;
     so.on_day_done = [&](const simulation::DayReport& r, int done, int total) {
-      log(fmt::format("simulated {} ({}/{}): {} parked, {:.0f} % full, {:.0f} m", r.folder, done, total, r.parked,
-                      100.0 * r.occupancy, r.distance_m));
+      log(fmt::format("simulated {} ({}/{}): {} parked, {:.0f} % full, {:.0f} m", r.folder, done, total,
+                      r.parked, 100.0 * r.occupancy, r.distance_m));
     };
     for (const auto& r : simulation::simulate_campaign(world, so, sim_dir)) occupancy.push_back(r.occupancy);
   }
@@ -109,18 +111,21 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   mapping::BuildMapOptions build = o.build;
   if (o.map_poses == "truth") {
     const sensor::DayDataset day1 = sensor::load_day_dataset(day_dir(1));
-    if (!day1.files.true_pose) throw InputError(fmt::format("{}: no true_pose.csv for --map-poses truth", day_dir(1).string()));
+    if (!day1.files.true_pose)
+      throw InputError(fmt::format("{}: no true_pose.csv for --map-poses truth", day_dir(1).string()));
     std::vector<filter::TimedPose> poses;
-    for (const auto& p : sensor::read_true_pose_csv(*day1.files.true_pose)) poses.push_back({p.stamp, Pose2{p.x, p.y, p.yaw}});
+    for (const auto& p : sensor::read_true_pose_csv(*day1.files.true_pose))
+      poses.push_back({p.stamp, Pose2{p.x, p.y, p.yaw}});
     fs::create_directories(maps);
     build.poses = maps / "day1_true_poses.tum";
     evaluation::write_tum_file(*build.poses, poses);
   }
   const mapping::BuildMapReport built = mapping::build_map_from_day(day_dir(1), base, build);
-  log(fmt::format("built the day-1 map ({} poses): {} tiles in {:.1f} s{}", o.map_poses, built.tiles, built.seconds,
+  log(fmt::format("built the day-1 map ({} poses): {} tiles in {:.1f} s{}", o.map_poses, built.tiles,
+                  built.seconds,
                   built.frame_position_error_m
-                      ? fmt::format(", frame error mean {:.3f} m max {:.3f} m", built.frame_position_error_m->mean,
-                                    built.frame_position_error_m->max)
+                      ? fmt::format(", frame error mean {:.3f} m max {:.3f} m",
+                                    built.frame_position_error_m->mean, built.frame_position_error_m->max)
                       : std::string()));
   result.stages.push_back({"map building (day 1)", seconds_since(t)});
   t = Clock::now();
@@ -132,8 +137,11 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       const map::TileStore store = map::TileStore::open(case_map[c]);
       map::MaskRasterOptions mo;
       mo.grow_m = o.mask_grow_m;
-      const auto s = map::rasterize_mask(
-          store, map::read_mask_geojson(sim_dir / "world" / "fixed_structures.geojson", store.metadata().georeference), mo);
+      const auto s =
+          map::rasterize_mask(store,
+                              map::read_mask_geojson(sim_dir / "world" / "fixed_structures.geojson",
+                                                     store.metadata().georeference),
+                              mo);
       log(fmt::format("case 3 mask: {} fixed-structure shapes, {} cells", s.shapes, s.fixed_cells));
     }
   }
@@ -178,10 +186,12 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     for (CaseDay& row : today) {
       row.map_png = maps / fmt::format("case{}", row.case_id) / "png" / fmt::format("day-{:02d}.png", d);
       fs::create_directories(row.map_png.parent_path());
-      io::write_rgb_png(row.map_png, map::render_mosaic(map::TileStore::open(case_map[row.case_id]), extent, {row.case_id == 3, 2}));
+      io::write_rgb_png(row.map_png, map::render_mosaic(map::TileStore::open(case_map[row.case_id]), extent,
+                                                        {row.case_id == 3, 2}));
     }
     png_s += seconds_since(td);
-    std::string line = fmt::format("day {:2d}/{} ({:3.0f} % full):", d, o.days, 100.0 * occupancy[static_cast<std::size_t>(d - 1)]);
+    std::string line = fmt::format("day {:2d}/{} ({:3.0f} % full):", d, o.days,
+                                   100.0 * occupancy[static_cast<std::size_t>(d - 1)]);
     for (const CaseDay& row : today)
       line += fmt::format("  case {} lat std {:5.1f} cm{}", row.case_id, 100.0 * row.summary.lateral.std,
                           row.summary.diverged ? " DIVERGED" : "");

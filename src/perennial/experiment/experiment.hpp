@@ -22,16 +22,16 @@ struct ExperimentOptions {
   std::optional<std::filesystem::path> world;  ///< a world YAML; default the built-in lot
   std::vector<int> cases = {1, 2, 3};
   std::filesystem::path out = "out/experiment";
-  int threads = 2;                  ///< simulation and the cases of a day run in parallel
-  double route_length_m = 0.0;      ///< > 0: shorter drives (tests)
-  bool reuse_simulation = true;     ///< keep simulated days whose manifest matches seed, world and days
+  int threads = 2;               ///< simulation and the cases of a day run in parallel
+  double route_length_m = 0.0;   ///< > 0: shorter drives (tests)
+  bool reuse_simulation = true;  ///< keep simulated days whose manifest matches seed, world and days
   localization::LocalizerOptions localizer;  ///< the update mode is set per case
-  mapping::BuildMapOptions build;   ///< the day-1 map
+  mapping::BuildMapOptions build;            ///< the day-1 map
   /// Where the day-1 map's poses come from: "chain" (the paper's section IV: scan-to-scan chain relaxed
   /// onto RTK-GPS) or "truth" (the simulator's true poses: isolates the map-update policy under study
   /// from map-building errors). Truth by default while map building misses its accuracy goals.
   std::string map_poses = "truth";
-  double mask_grow_m = 0.10;        ///< the hand-drawn mask is dilated by this (drawing and map errors)
+  double mask_grow_m = 0.10;  ///< the hand-drawn mask is dilated by this (drawing and map errors)
   /// Progress lines for a terminal (may be empty).
   std::function<void(const std::string& line)> log;
   void validate() const;

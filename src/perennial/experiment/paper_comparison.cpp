@@ -49,8 +49,9 @@ std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows) {
         "Case 1 (no update). Paper: fails (diverges) on full days, comparable to case 3 on emptier days. "
         "Here: diverged on full days [{}] of the full days [{}]; diverged on other days [{}]. {}",
         days_list(diverged_full), days_list(full_days), days_list(diverged_other),
-        reproduced ? "Reproduced." : (diverged_full.empty() ? "Not reproduced: case 1 never diverged on a full day."
-                                                            : "Partly: it also diverged on emptier days.")));
+        reproduced ? "Reproduced."
+                   : (diverged_full.empty() ? "Not reproduced: case 1 never diverged on a full day."
+                                            : "Partly: it also diverged on emptier days.")));
   }
   const auto std_trend = [&](int c, double& first, double& last, double& per_day, bool lateral) {
     std::vector<double> x, y;
@@ -69,11 +70,14 @@ std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows) {
     std_trend(2, lf, ll, lk, false);
     const bool grows = k > 0.1;
     out.push_back(fmt::format(
-        "Case 2 (update without mask). Paper: never lost, but the standard deviation grows from about 5 to 12 cm "
-        "lateral (+0.33 cm per update) and 5 to 10 cm longitudinal (+0.24 cm). Here: lateral std {:.1f} -> {:.1f} cm, "
+        "Case 2 (update without mask). Paper: never lost, but the standard deviation grows from about 5 to "
+        "12 cm "
+        "lateral (+0.33 cm per update) and 5 to 10 cm longitudinal (+0.24 cm). Here: lateral std {:.1f} -> "
+        "{:.1f} cm, "
         "trend {:+.2f} cm per day; longitudinal {:.1f} -> {:.1f} cm, trend {:+.2f} cm per day. {}",
         f, l, k, lf, ll, lk,
-        grows ? "The growth reproduced (at its own rate)." : "Not reproduced: no steady growth of the standard deviation."));
+        grows ? "The growth reproduced (at its own rate)."
+              : "Not reproduced: no steady growth of the standard deviation."));
   }
   if (by_case.count(3)) {
     double f = 0, l = 0, k = 0, lf = 0, ll = 0, lk = 0;
@@ -87,8 +91,10 @@ std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows) {
     }
     const bool flat = std::abs(k) <= 0.1;
     out.push_back(fmt::format(
-        "Case 3 (update with the fixed mask). Paper: stable, standard deviation flat at 5-6 cm. Here: lateral std "
-        "{:.1f} -> {:.1f} cm (mean {:.1f} cm), trend {:+.2f} cm per day; longitudinal {:.1f} -> {:.1f} cm, trend "
+        "Case 3 (update with the fixed mask). Paper: stable, standard deviation flat at 5-6 cm. Here: "
+        "lateral std "
+        "{:.1f} -> {:.1f} cm (mean {:.1f} cm), trend {:+.2f} cm per day; longitudinal {:.1f} -> {:.1f} cm, "
+        "trend "
         "{:+.2f} cm per day; {} diverged day(s). {}",
         f, l, mean_std, k, lf, ll, lk, diverged,
         flat ? (diverged == 0 ? "Flat: reproduced (the level is this simulator's, not the paper's car)."
@@ -99,8 +105,9 @@ std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows) {
     double f2 = 0, l2 = 0, k2 = 0, f3 = 0, l3 = 0, k3 = 0;
     std_trend(2, f2, l2, k2, true);
     std_trend(3, f3, l3, k3, true);
-    out.push_back(fmt::format("Case 3 against case 2 on the last day: lateral std {:.1f} cm against {:.1f} cm. {}", l3,
-                              l2, l3 < l2 ? "The mask helps, as in the paper." : "The mask does not help here."));
+    out.push_back(
+        fmt::format("Case 3 against case 2 on the last day: lateral std {:.1f} cm against {:.1f} cm. {}", l3,
+                    l2, l3 < l2 ? "The mask helps, as in the paper." : "The mask does not help here."));
   }
   return out;
 }

@@ -19,10 +19,14 @@ namespace {
 std::string escape(const std::string& s) {
   std::string o;
   for (char c : s) {
-    if (c == '<') o += "&lt;";
-    else if (c == '>') o += "&gt;";
-    else if (c == '&') o += "&amp;";
-    else o += c;
+    if (c == '<')
+      o += "&lt;";
+    else if (c == '>')
+      o += "&gt;";
+    else if (c == '&')
+      o += "&amp;";
+    else
+      o += c;
   }
   return o;
 }
@@ -34,38 +38,48 @@ fs::path plot_script() {
 
 }  // namespace
 
-fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options, const ExperimentResult& result) {
+fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
+                      const ExperimentResult& result) {
   const fs::path report = out_dir / "report";
   fs::create_directories(report / "maps");
   const fs::path script = plot_script();
-  if (!fs::exists(script)) throw InputError(fmt::format("{}: the plotting script is missing", script.string()));
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' '{}'", script.string(), result.summary_csv.string(),
-                                      report.string());
+  if (!fs::exists(script))
+    throw InputError(fmt::format("{}: the plotting script is missing", script.string()));
+  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' '{}'", script.string(),
+                                      result.summary_csv.string(), report.string());
   if (std::system(cmd.c_str()) != 0)
-    throw InputError(fmt::format("plotting failed ({}): is python3-matplotlib installed (scripts/install-deps.sh)?", cmd));
+    throw InputError(
+        fmt::format("plotting failed ({}): is python3-matplotlib installed (scripts/install-deps.sh)?", cmd));
 
   std::map<int, std::vector<const CaseDay*>> by_case;
   for (const CaseDay& r : result.rows) by_case[r.case_id].push_back(&r);
   std::string h;
-  h += "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>perennial experiment</title>\n"
-       "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-       "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
-       "th{background:#eee}.gallery img{width:32%;margin:2px;border:1px solid #ccc}.bad{color:crimson}"
-       "figure{margin:1em 0}figcaption{font-size:13px;color:#555}</style></head><body>\n";
-  h += "<h1>Long-term localization in a changing parking lot: the three cases over " + std::to_string(options.days) +
-       " days</h1>\n<p>Simulated campaign (seed " + std::to_string(options.seed) +
+  h +=
+      "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>perennial experiment</title>\n"
+      "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
+      "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px "
+      "6px;text-align:right}"
+      "th{background:#eee}.gallery img{width:32%;margin:2px;border:1px solid #ccc}.bad{color:crimson}"
+      "figure{margin:1em 0}figcaption{font-size:13px;color:#555}</style></head><body>\n";
+  h += "<h1>Long-term localization in a changing parking lot: the three cases over " +
+       std::to_string(options.days) + " days</h1>\n<p>Simulated campaign (seed " +
+       std::to_string(options.seed) +
        "), the map built on day 1, each case's map carried from day to day, as in the paper (section VI). "
-       "Errors are against the simulator's true pose, in the true car frame (longitudinal along the heading, lateral "
+       "Errors are against the simulator's true pose, in the true car frame (longitudinal along the heading, "
+       "lateral "
        "to the left).</p>\n";
   h += "<h2>What reproduced</h2><ul>\n";
   for (const auto& f : result.findings) h += "<li>" + escape(f) + "</li>\n";
   h += "</ul>\n";
   for (const auto& [c, rows] : by_case) {
-    h += fmt::format("<figure><img src=\"case{}_errors.png\" alt=\"case {} errors\"><figcaption>Case {}: lateral and "
-                     "longitudinal error per day (mean ± std, min/max), as the paper's figures 6-8.</figcaption></figure>\n",
-                     c, c, c);
+    h += fmt::format(
+        "<figure><img src=\"case{}_errors.png\" alt=\"case {} errors\"><figcaption>Case {}: lateral and "
+        "longitudinal error per day (mean ± std, min/max), as the paper's figures "
+        "6-8.</figcaption></figure>\n",
+        c, c, c);
   }
-  h += "<figure><img src=\"std_comparison.png\" alt=\"standard deviations\"><figcaption>The standard deviations of the "
+  h += "<figure><img src=\"std_comparison.png\" alt=\"standard deviations\"><figcaption>The standard "
+       "deviations of the "
        "cases on one chart (the paper's figure 9).</figcaption></figure>\n";
   h += "<h2>The maps over the days</h2>\n";
   for (const auto& [c, rows] : by_case) {
@@ -79,40 +93,48 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
     for (const CaseDay* r : picks) {
       const std::string name = fmt::format("case{}_day{:02d}.png", c, r->day);
       fs::copy_file(r->map_png, report / "maps" / name, fs::copy_options::overwrite_existing);
-      h += fmt::format("<img src=\"maps/{}\" alt=\"case {} after day {}\" title=\"case {} after day {}\">", name, c,
-                       r->day, c, r->day);
+      h += fmt::format("<img src=\"maps/{}\" alt=\"case {} after day {}\" title=\"case {} after day {}\">",
+                       name, c, r->day, c, r->day);
     }
     h += "</div><p>After days ";
     for (const CaseDay* r : picks) h += std::to_string(r->day) + " ";
-    h += "(occupied dark, free light, unknown grey" + std::string(c == 3 ? ", fixed mask red" : "") + ").</p>\n";
+    h += "(occupied dark, free light, unknown grey" + std::string(c == 3 ? ", fixed mask red" : "") +
+         ").</p>\n";
   }
   h += "<h2>Per day</h2><table><tr><th>case</th><th>day</th><th>occupancy</th><th>scans</th><th>matched</th>"
        "<th>lat mean</th><th>lat std</th><th>lat min</th><th>lat max</th><th>lon mean</th><th>lon std</th>"
        "<th>lon min</th><th>lon max</th><th>max |e|</th><th>diverged</th></tr>\n";
   for (const CaseDay& r : result.rows) {
     const auto& s = r.summary;
-    h += fmt::format("<tr><td>{}</td><td>{}</td><td>{:.0f} %</td><td>{}</td><td>{}/{}</td><td>{:+.3f}</td><td>{:.3f}</td>"
-                     "<td>{:+.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td><td>{:.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td>"
-                     "<td>{:.3f}</td><td class=\"{}\">{}</td></tr>\n",
-                     r.case_id, r.day, 100.0 * r.occupancy, s.scans, s.counters.accepted, s.counters.matches,
-                     s.lateral.mean, s.lateral.std, s.lateral.min, s.lateral.max, s.longitudinal.mean, s.longitudinal.std,
-                     s.longitudinal.min, s.longitudinal.max, s.max_abs_error_m, s.diverged ? "bad" : "",
-                     s.diverged ? "yes" : "no");
+    h += fmt::format(
+        "<tr><td>{}</td><td>{}</td><td>{:.0f} %</td><td>{}</td><td>{}/{}</td><td>{:+.3f}</td><td>{:.3f}</td>"
+        "<td>{:+.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td><td>{:.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td>"
+        "<td>{:.3f}</td><td class=\"{}\">{}</td></tr>\n",
+        r.case_id, r.day, 100.0 * r.occupancy, s.scans, s.counters.accepted, s.counters.matches,
+        s.lateral.mean, s.lateral.std, s.lateral.min, s.lateral.max, s.longitudinal.mean, s.longitudinal.std,
+        s.longitudinal.min, s.longitudinal.max, s.max_abs_error_m, s.diverged ? "bad" : "",
+        s.diverged ? "yes" : "no");
   }
   h += "</table><p>Errors in metres.</p>\n";
   const auto& L = options.localizer;
   h += "<h2>Settings</h2><table>\n";
-  const auto row = [&](const std::string& k, const std::string& v) { h += "<tr><th>" + k + "</th><td>" + v + "</td></tr>\n"; };
+  const auto row = [&](const std::string& k, const std::string& v) {
+    h += "<tr><th>" + k + "</th><td>" + v + "</td></tr>\n";
+  };
   row("days, seed", fmt::format("{}, {}", options.days, options.seed));
-  row("day-1 map poses", options.map_poses == "truth" ? "the simulator's true poses" : "scan-to-scan chain relaxed onto RTK-GPS (section IV)");
+  row("day-1 map poses", options.map_poses == "truth"
+                             ? "the simulator's true poses"
+                             : "scan-to-scan chain relaxed onto RTK-GPS (section IV)");
   row("tiles, cells", "30 m, 0.10 m");
   row("height band", fmt::format("{:.2f} - {:.2f} m", L.occupancy.min_height_m, L.occupancy.max_height_m));
-  row("matching", fmt::format("every {:.1f} m or {:.1f} s; {} random poses; threshold {:.2f}; alpha (case 3) {:.1f}",
-                              L.match_every_m, L.match_every_s, L.matcher.num_poses, L.matcher.acceptance_threshold,
-                              L.alpha_masked));
+  row("matching",
+      fmt::format("every {:.1f} m or {:.1f} s; {} random poses; threshold {:.2f}; alpha (case 3) {:.1f}",
+                  L.match_every_m, L.match_every_s, L.matcher.num_poses, L.matcher.acceptance_threshold,
+                  L.alpha_masked));
   row("map update", fmt::format("every {:.1f} m, delta {}", L.update_every_m, L.map_update.delta));
   row("points per match", fmt::format("up to {} within {:.0f} m", L.max_points, L.max_point_range_m));
-  row("hand-drawn mask", fmt::format("the world's fixed structures (GeoJSON), grown by {:.2f} m", options.mask_grow_m));
+  row("hand-drawn mask",
+      fmt::format("the world's fixed structures (GeoJSON), grown by {:.2f} m", options.mask_grow_m));
   h += "</table>\n<h2>Time taken</h2><table>\n";
   for (const auto& s : result.stages) row(s.stage, fmt::format("{:.1f} s", s.seconds));
   h += "</table>\n";
