@@ -17,6 +17,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(GeographicLib REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # stationarity tiles are zlib-compressed (zlib1g-dev, with libpng-dev)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(spdlog REQUIRED)
@@ -46,7 +47,7 @@ add_library(perennial::perennial ALIAS perennial)
 target_include_directories(perennial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(perennial
   PUBLIC Eigen3::Eigen fmt::fmt spdlog::spdlog Threads::Threads
-  PRIVATE perennial_flags yaml-cpp PNG::PNG PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+  PRIVATE perennial_flags yaml-cpp PNG::PNG ZLIB::ZLIB PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
 target_include_directories(perennial PRIVATE ${GeographicLib_INCLUDE_DIRS})
 target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION}"
                                    PRIVATE PERENNIAL_SHARE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/share/perennial")

@@ -1,9 +1,14 @@
 find_package(benchmark REQUIRED)
 
-# One benchmark binary per stage; each prints a Google Benchmark table.
+# One benchmark binary per stage; each prints a Google Benchmark table. localization_bench is a whole
+# drive (seconds, not microseconds, per run): a plain program that prints its own table.
 file(GLOB PERENNIAL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 foreach(src ${PERENNIAL_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE perennial perennial_flags benchmark::benchmark benchmark::benchmark_main)
+  if(name STREQUAL "localization_bench")
+    target_link_libraries(${name} PRIVATE perennial perennial_flags)
+  else()
+    target_link_libraries(${name} PRIVATE perennial perennial_flags benchmark::benchmark benchmark::benchmark_main)
+  endif()
 endforeach()

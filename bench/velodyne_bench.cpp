@@ -50,6 +50,39 @@ void BM_DecodePacketDual(benchmark::State& state) { decode(state, ReturnMode::kD
 BENCHMARK(BM_DecodePacketStrongest);
 BENCHMARK(BM_DecodePacketDual);
 
+// The mount of the simulated car (1.85 m high), for the occupancy vector's band windows.
+Eigen::Isometry3d car_mount() {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0.5, 0.0, 1.85);
+  return T;
+}
+
+// The same full packet with the decoder's laser windows of the occupancy vector's band (0.5..1.7 m,
+// 1..40 m): only the returns that can land in the band become points (here the downward lasers at 5..11 m).
+void BM_DecodePacketBandWindows(benchmark::State& state) {
+  const Vlp16Payload packet = full_packet(ReturnMode::kStrongest);
+  Vlp16DecoderOptions options;
+  OccupancyVectorOptions band;
+  band.max_range_m = 40.0;
+  options.laser_windows = band_range_windows(options.calibration, band, car_mount());
+  const Vlp16Decoder decoder(options);
+  std::vector<LidarPoint> points;
+  std::vector<SequenceStart> sequences;
+  points.reserve(800);
+  std::size_t total = 0;
+  for (auto _ : state) {
+    points.clear();
+    sequences.clear();
+    decoder.decode(packet, 1700000000.0, points, &sequences);
+    benchmark::DoNotOptimize(points.data());
+    total += points.size();
+  }
+  state.counters["packets/s"] =
+      benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["points/s"] = benchmark::Counter(static_cast<double>(total), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_DecodePacketBandWindows);
+
 // Reading a pcap end to end (libpcap, checks, decoding, revolutions): 1 s of data, 754 packets.
 void BM_ReadPcap(benchmark::State& state) {
   const auto file =

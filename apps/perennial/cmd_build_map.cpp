@@ -17,9 +17,12 @@ struct BuildMapArgs {
   std::string out;
   std::string poses;
   std::string trajectory_out;
-  std::string spacing = "pi/(n-1)";
+  std::string spacing = "pi/n";  // the reader's default, measured on the relations (issue #8)
   double resolution = 0.0;  // 0: the default of the input kind
   double tile_size = 30.0;
+  std::string geopositioning = "elastic";
+  double icp_prior_xy = 0.0;  // 0: the default of the input kind
+  double icp_prior_yaw = 0.0;
   perennial::mapping::BuildMapOptions options;
 };
 
@@ -66,6 +69,19 @@ void run_build_map(BuildMapArgs a) {
   else
     throw perennial::OptionsError(
         fmt::format("--beam-spacing: '{}' is neither pi/n nor pi/(n-1)", a.spacing));
+  if (a.geopositioning == "rigid")
+    a.options.builder.geopositioning = mp::Geopositioning::kRigidBuffers;
+  else if (a.geopositioning == "elastic")
+    a.options.builder.geopositioning = mp::Geopositioning::kElasticChain;
+  else
+    throw perennial::OptionsError(
+        fmt::format("--geopositioning: '{}' is neither rigid nor elastic", a.geopositioning));
+  if (a.icp_prior_xy > 0.0)
+    a.options.builder.scan_to_scan.icp_prior_sigma_xy_m = a.options.carmen_icp_prior_sigma_xy_m =
+        a.icp_prior_xy;
+  if (a.icp_prior_yaw > 0.0)
+    a.options.builder.scan_to_scan.icp_prior_sigma_yaw_rad = a.options.carmen_icp_prior_sigma_yaw_rad =
+        a.icp_prior_yaw;
   a.options.grid.tile_size_m = a.tile_size;
   a.options.grid.resolution_m = a.resolution > 0.0 ? a.resolution : (carmen ? 0.05 : 0.10);
   if (!a.poses.empty()) a.options.poses = a.poses;
@@ -113,6 +129,27 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--beam-spacing", args->spacing, "CARMEN FLASER beam step: pi/n or pi/(n-1)")
       ->capture_default_str();
+  cmd->add_option("--anchor-sigma", o.builder.anchor_sigma_m,
+                  "Spring of a buffer's overlap frame to its optimised pose [m] (inf: GPS springs only)")
+      ->capture_default_str();
+  cmd->add_option("--chain-yaw-sigma", o.builder.relaxation.chain_yaw_sigma_rad,
+                  "Heading confidence of a buffer's chain in the relaxation [rad] (inf: none)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--geopositioning", args->geopositioning,
+         "rigid: the paper's rigid buffers relaxed on the filter path; elastic: the chain's links and "
+         "the RTK fixes as springs (fixed lag)")
+      ->capture_default_str();
+  cmd->add_option("--lag", o.builder.elastic_lag_frames,
+                  "Elastic chain: frames stay movable this many frames after they arrive")
+      ->capture_default_str();
+  cmd->add_flag("!--no-motion-compensation", o.occupancy.motion_compensation,
+                "Take every point as seen at the sweep's reference instant (diagnosis)");
+  cmd->add_option("--icp-prior-sigma-xy", args->icp_prior_xy,
+                  "Odometry prior of the point-to-line refinement: sigma over a step [m] (default 0.005; "
+                  "0.2 for CARMEN logs)");
+  cmd->add_option("--icp-prior-sigma-yaw", args->icp_prior_yaw,
+                  "... and of the heading [rad] (default 0.001; 0.05 for CARMEN logs)");
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
   cmd->callback([args] { run_build_map(*args); });
 });

@@ -1,9 +1,14 @@
-// perennial localize --map MAP --dataset DAY --update none|all|masked --out RUN
+// perennial localize --map MAP --dataset DAY|LOG --update none|all|masked --out RUN
+// A day folder (VLP-16 + CAN + IMU + GPS) or a CARMEN 2D laser log (.clf/.log, .gz/.bz2).
 #include <fmt/format.h>
+
+#include <filesystem>
 
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
+#include "perennial/localization/carmen_inputs.hpp"
 #include "perennial/localization/drive.hpp"
+#include "perennial/mapping/build_map.hpp"
 #include "progress.hpp"
 
 namespace perennial::cli {
@@ -15,7 +20,10 @@ struct LocalizeArgs {
   std::string out;
   std::string update = "masked";
   std::string initial_pose;
+  std::string reference;
+  std::string spacing;
   localization::DriveOptions options;
+  CLI::App* cmd = nullptr;
 };
 
 /// "X,Y,YAW@T" -> the pose at time T.
@@ -27,54 +35,146 @@ filter::TimedPose parse_initial_pose(const std::string& text) {
   return {t, Pose2{x, y, yaw}};
 }
 
-void run(LocalizeArgs& a) {
-  a.options.localizer.update = localization::parse_update_mode(a.update);
-  if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
+void print_summary(const localization::DriveSummary& s, bool with_truth) {
+  fmt::print(
+      "{}: {} scans, {} matches ({} accepted, {} rejected: {} under the threshold, {} by the gate), {} map "
+      "updates\n",
+      s.day, s.scans, s.counters.matches, s.counters.accepted, s.counters.matches - s.counters.accepted,
+      s.counters.rejected_threshold, s.counters.rejected_gate, s.counters.map_updates);
+  if (with_truth) {
+    fmt::print("lateral error      mean {:+.3f} m  std {:.3f} m  min {:+.3f}  max {:+.3f}\n", s.lateral.mean,
+               s.lateral.std, s.lateral.min, s.lateral.max);
+    fmt::print("longitudinal error mean {:+.3f} m  std {:.3f} m  min {:+.3f}  max {:+.3f}\n",
+               s.longitudinal.mean, s.longitudinal.std, s.longitudinal.min, s.longitudinal.max);
+    fmt::print("max |error| {:.3f} m{}; ", s.max_abs_error_m, s.diverged ? " (DIVERGED)" : "");
+  }
+  fmt::print("{:.1f} s of drive in {:.2f} s ({:.0f}x real time); truth: {}\n", s.drive_duration_s,
+             s.processing_s, s.real_time_factor, s.truth_source);
+  for (const auto& [stage, seconds] : s.stage_seconds) fmt::print("  {:<34} {:7.3f} s\n", stage, seconds);
+  for (const auto& w : s.warnings) fmt::print("warning: {}\n", w);
+}
+
+void run_day(LocalizeArgs& a) {
   Progress progress(fmt::format("localize {} ({})", a.dataset, a.update));
   a.options.progress = [&](double f) { progress.update(f); };
   const localization::DriveResult r = localization::run_drive(a.map_dir, a.dataset, a.options);
   progress.done();
   localization::write_drive_outputs(a.out, r);
-  const auto& s = r.summary;
-  fmt::print("{}: {} scans, {} matches ({} accepted, {} rejected), {} map updates\n", s.day, s.scans,
-             s.counters.matches, s.counters.accepted, s.counters.matches - s.counters.accepted,
-             s.counters.map_updates);
-  fmt::print("lateral error      mean {:+.3f} m  std {:.3f} m  min {:+.3f}  max {:+.3f}\n", s.lateral.mean,
-             s.lateral.std, s.lateral.min, s.lateral.max);
-  fmt::print("longitudinal error mean {:+.3f} m  std {:.3f} m  min {:+.3f}  max {:+.3f}\n",
-             s.longitudinal.mean, s.longitudinal.std, s.longitudinal.min, s.longitudinal.max);
-  fmt::print("max |error| {:.3f} m{}; {:.1f} s of drive in {:.2f} s ({:.0f}x real time); truth: {}\n",
-             s.max_abs_error_m, s.diverged ? " (DIVERGED)" : "", s.drive_duration_s, s.processing_s,
-             s.real_time_factor, s.truth_source);
-  for (const auto& [stage, seconds] : s.stage_seconds) fmt::print("  {:<34} {:7.3f} s\n", stage, seconds);
-  for (const auto& w : s.warnings) fmt::print("warning: {}\n", w);
+  print_summary(r.summary, true);
   fmt::print("wrote {}/trajectory.tum, errors.csv, summary.yaml\n", a.out);
+}
+
+/// A CARMEN log: every scan matched, no map update unless asked; the start is --initial-pose (the logs
+/// have no GPS). The trajectory keeps the log's stamps (the relations' keys).
+void run_carmen(LocalizeArgs& a) {
+  namespace lz = perennial::localization;
+  if (!a.options.initial_pose)
+    throw OptionsError(
+        fmt::format("{}: a CARMEN log has no GPS fix: localize needs --initial-pose X,Y,YAW@T (e.g. the "
+                    "first reference pose)",
+                    a.dataset));
+  // The indoor defaults (carmen_inputs.hpp), except where an option was given on the command line.
+  lz::LocalizerOptions& lo = a.options.localizer;
+  const lz::LocalizerOptions given = lo;
+  lo = lz::carmen_localizer_options(given);
+  if (a.cmd->count("--update") > 0) lo.update = given.update;
+  if (a.cmd->count("--match-every-m") > 0) lo.match_every_m = given.match_every_m;
+  if (a.cmd->count("--match-every-s") > 0) lo.match_every_s = given.match_every_s;
+  if (a.cmd->count("--max-range") > 0) lo.max_point_range_m = given.max_point_range_m;
+  mapping::CarmenReadOptions read;
+  if (a.spacing == "pi/n")
+    read.spacing = mapping::BeamSpacing::kPiOverN;
+  else if (a.spacing == "pi/(n-1)")
+    read.spacing = mapping::BeamSpacing::kPiOverNMinus1;
+  else if (!a.spacing.empty())
+    throw OptionsError(fmt::format("--beam-spacing: '{}' is neither pi/n nor pi/(n-1)", a.spacing));
+  std::optional<filter::Trajectory> reference;
+  if (!a.reference.empty()) reference = mapping::read_pose_file(a.reference);
+
+  const lz::CarmenInputs in = lz::load_carmen_inputs(a.dataset, lo, read);
+  lz::DriveOptions options = a.options;
+  options.initial_pose->stamp = lz::drive_time_of(in, a.options.initial_pose->stamp);
+  Progress progress(fmt::format("localize {} ({})", a.dataset, lz::to_string(lo.update)));
+  options.progress = [&](double f) { progress.update(f); };
+  lz::DriveResult r = lz::localize_day(in.day, a.map_dir, options);
+  progress.done();
+  lz::restore_log_stamps(in, r);
+  lz::write_drive_outputs(a.out, r);
+  const auto& s = r.summary;
+  print_summary(s, false);
+  const double localize_s = s.processing_s - in.day.read_seconds - in.day.decode_seconds;
+  fmt::print(
+      "carmen: {} FLASER, {} ROBOTLASER1, {} ODOM; {} scans out of stamp order (retimed on the drive "
+      "clock)\n",
+      in.report.flaser, in.report.robotlaser, in.report.odom, in.stamps_retimed);
+  fmt::print(
+      "time per scan: {:.3f} ms (localization, reading the log excluded); real-time factor {:.0f}x (one "
+      "core)\n",
+      1e3 * localize_s / static_cast<double>(std::max<std::size_t>(s.scans, 1)),
+      localize_s > 0 ? s.drive_duration_s / localize_s : 0.0);
+  if (reference) {
+    const lz::ReferenceComparison c = lz::compare_with_reference(r.records, *reference, lo.divergence_m);
+    fmt::print(
+        "vs reference poses ({} scans): position mean {:.4f} m, max {:.4f} m; yaw mean {:.3f} deg, max "
+        "{:.3f} "
+        "deg; {} beyond {:.1f} m{}\n",
+        c.compared, c.position_m.mean, c.position_m.max, c.yaw_deg.mean, c.yaw_deg.max, c.over_divergence,
+        lo.divergence_m, c.over_divergence > 0 ? " (DIVERGED)" : "");
+  }
+  fmt::print("wrote {}/trajectory.tum (log stamps, sorted), errors.csv, summary.yaml\n", a.out);
+}
+
+void run(LocalizeArgs& a) {
+  a.options.localizer.update = localization::parse_update_mode(a.update);
+  if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
+  if (mapping::is_carmen_log(a.dataset)) {
+    run_carmen(a);
+    return;
+  }
+  if (!std::filesystem::is_directory(a.dataset))
+    throw InputError(
+        fmt::format("{}: neither a day folder nor a CARMEN log (.clf/.log[.gz|.bz2])", a.dataset));
+  run_day(a);
 }
 
 const RegisterCommand kRegister([](CLI::App& app) {
   auto args = std::make_shared<LocalizeArgs>();
   auto* cmd = app.add_subcommand(
       "localize", "Map-matching localization of one drive with a Kalman filter (paper section V)");
+  args->cmd = cmd;
   cmd->add_option("--map", args->map_dir, "Map folder (updated in place unless --update none)")->required();
-  cmd->add_option("--dataset", args->dataset, "Day folder (dataset.yaml + recordings)")->required();
+  cmd->add_option("--dataset", args->dataset,
+                  "Day folder (dataset.yaml + recordings) or CARMEN log (.clf[.bz2|.gz])")
+      ->required();
   cmd->add_option("--out", args->out, "Run folder for trajectory.tum, errors.csv, summary.yaml")->required();
-  cmd->add_option("--update", args->update, "Map update: none (case 1), all (case 2), masked (case 3)")
+  cmd->add_option("--update", args->update,
+                  "Map update: none (case 1), all (case 2), masked (case 3); CARMEN logs: none unless given")
       ->check(CLI::IsMember({"none", "all", "masked"}))
       ->capture_default_str();
   cmd->add_option("--initial-pose", args->initial_pose,
-                  "X,Y,YAW@T: start at time T in this pose (default: RTK filter)");
+                  "X,Y,YAW@T: start at time T in this pose, earlier scans skipped (default: RTK filter; "
+                  "required for CARMEN logs)");
+  cmd->add_option(
+      "--reference", args->reference,
+      "CARMEN: reference poses (TUM or `t x y theta`, e.g. GMapping's) to report the distance to");
+  cmd->add_option("--beam-spacing", args->spacing,
+                  "CARMEN FLASER beam step: pi/n or pi/(n-1) (default: the reader's)");
   auto& o = args->options.localizer;
   cmd->add_option("--alpha", o.alpha_masked, "Weight of fixed-mask cells in eq. 1 (masked mode)")
       ->capture_default_str();
   cmd->add_option("--poses", o.matcher.num_poses, "Random poses per match")->capture_default_str();
   cmd->add_option("--threshold", o.matcher.acceptance_threshold, "Matching index acceptance threshold")
       ->capture_default_str();
-  cmd->add_option("--match-every-m", o.match_every_m, "Match after this distance [m]")->capture_default_str();
-  cmd->add_option("--match-every-s", o.match_every_s, "... or this time [s]")->capture_default_str();
+  cmd->add_option("--match-every-m", o.match_every_m, "Match after this distance [m] (CARMEN: every scan)")
+      ->capture_default_str();
+  cmd->add_option("--match-every-s", o.match_every_s, "... or this time [s] (CARMEN: every scan)")
+      ->capture_default_str();
   cmd->add_option("--update-every-m", o.update_every_m, "Map update period [m] (paper: 5)")
       ->capture_default_str();
   cmd->add_option("--delta", o.map_update.delta, "Eq. 2 delta (paper: 6)")->capture_default_str();
   cmd->add_option("--max-points", o.max_points, "Occupancy vector points kept per match (0: all)")
+      ->capture_default_str();
+  cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of the random poses")->capture_default_str();
   cmd->callback([args] { run(*args); });

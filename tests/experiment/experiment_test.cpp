@@ -18,26 +18,36 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
   std::ifstream csv(dir.path / "summary.csv");
   std::string header;
   std::getline(csv, header);
-  EXPECT_EQ(header.rfind("case,day,occupancy,n_scans,n_matched,lat_min_m,lat_max_m,lat_mean_m,lat_std_m,lon_min_m,"
-                         "lon_max_m,lon_mean_m,lon_std_m,max_abs_m,diverged",
-                         0),
-            0u)
+  EXPECT_EQ(
+      header.rfind("case,day,occupancy,n_scans,n_matched,lat_min_m,lat_max_m,lat_mean_m,lat_std_m,lon_min_m,"
+                   "lon_max_m,lon_mean_m,lon_std_m,max_abs_m,diverged",
+                   0),
+      0u)
+      << header;
+  EXPECT_NE(header.find(",mask_cells,mask_precision,mask_static_precision,mask_recall,mask_recall_near"),
+            std::string::npos)
       << header;
   int rows = 0;
   for (std::string l; std::getline(csv, l);) ++rows;
-  EXPECT_EQ(rows, 3 * 2);
-  for (int c = 1; c <= 3; ++c)
+  EXPECT_EQ(rows, 4 * 2);  // cases 1 to 4 run by default
+  for (int c = 1; c <= 4; ++c)
     for (int d = 1; d <= 2; ++d) {
       const fs::path run = dir.path / "runs" / ("case" + std::to_string(c)) / ("day-0" + std::to_string(d));
       EXPECT_TRUE(fs::exists(run / "summary.yaml")) << run;
-      EXPECT_TRUE(fs::exists(dir.path / "maps" / ("case" + std::to_string(c)) / "png" / ("day-0" + std::to_string(d) + ".png")));
+      EXPECT_TRUE(fs::exists(dir.path / "maps" / ("case" + std::to_string(c)) / "png" /
+                             ("day-0" + std::to_string(d) + ".png")));
     }
   const fs::path report = dir.path / "report";
-  for (const char* f : {"index.html", "case1_errors.png", "case2_errors.png", "case3_errors.png", "std_comparison.png"})
+  for (const char* f : {"index.html", "case1_errors.png", "case2_errors.png", "case3_errors.png",
+                        "case4_errors.png", "std_comparison.png", "mask_quality.png"})
     EXPECT_TRUE(fs::exists(report / f)) << f;
   std::ifstream html(report / "index.html");
   const std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("Case 2 (update without mask)"), std::string::npos);
+  EXPECT_NE(page.find("Case 4 (update with the mask learned"), std::string::npos);
+  // Case 4 learned its mask from its own drives: statistics in its map folder, one day per drive.
+  EXPECT_TRUE(fs::exists(dir.path / "maps" / "case4" / "stationarity" / "stationarity.yaml"));
+  EXPECT_NE(r.output.find("case 4 learned day 2"), std::string::npos) << r.output;
   // Every image the page names is there.
   for (std::size_t pos = page.find("src=\""); pos != std::string::npos; pos = page.find("src=\"", pos + 5)) {
     const std::string src = page.substr(pos + 5, page.find('"', pos + 5) - pos - 5);
@@ -47,12 +57,15 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
 
   // The page as a person sees it: headless Chromium loads it, and every image decodes.
   const fs::path chromium = "/usr/bin/chromium";
-  if (!fs::exists(chromium)) GTEST_SKIP() << "no " << chromium << " (scripts/install-deps.sh installs it): browser check skipped";
+  if (!fs::exists(chromium))
+    GTEST_SKIP() << "no " << chromium << " (scripts/install-deps.sh installs it): browser check skipped";
   const std::string cmd = chromium.string() +
                           " --headless --no-sandbox --disable-gpu --disable-quic --no-first-run"
                           " --disable-background-networking --disable-component-update --disable-sync"
-                          " --user-data-dir=" + (dir.path / "chromium-profile").string() +
-                          " --virtual-time-budget=5000 --dump-dom file://" + (report / "index.html").string() + " 2>/dev/null";
+                          " --user-data-dir=" +
+                          (dir.path / "chromium-profile").string() +
+                          " --virtual-time-budget=5000 --dump-dom file://" +
+                          (report / "index.html").string() + " 2>/dev/null";
   FILE* pipe = ::popen(cmd.c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   std::string dom;
@@ -60,9 +73,11 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
   while (std::fgets(buf, sizeof buf, pipe) != nullptr) dom += buf;
   ::pclose(pipe);
   std::size_t images = 0;
-  for (std::size_t pos = page.find("<img "); pos != std::string::npos; pos = page.find("<img ", pos + 1)) ++images;
+  for (std::size_t pos = page.find("<img "); pos != std::string::npos; pos = page.find("<img ", pos + 1))
+    ++images;
   EXPECT_GT(images, 5u);
-  const std::string loaded = "data-images-loaded=\"" + std::to_string(images) + "/" + std::to_string(images) + "\"";
+  const std::string loaded =
+      "data-images-loaded=\"" + std::to_string(images) + "/" + std::to_string(images) + "\"";
   EXPECT_NE(dom.find(loaded), std::string::npos) << "expected " << loaded << " in the rendered page";
 }
 

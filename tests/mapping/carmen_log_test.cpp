@@ -25,7 +25,9 @@ TEST(CarmenLogTest, ReadsFlaserOdomAndParams) {
       "ODOM 1.0 2.0 0.5 0 0 0 100.0 nohost 0.0\n"
       "FLASER 3 1.0 2.0 81.83 1.0 2.0 0.5 1.0 2.0 0.5 100.5 nohost 0.5\n"
       "FLASER 3 1.0 1.0 1.0 1.0 2.0 0.5 1.0 2.0 0.5 100.2 nohost 0.2\n");
-  const CarmenLog log = read_carmen_log(in, "test");
+  CarmenReadOptions o;
+  o.spacing = BeamSpacing::kPiOverNMinus1;
+  const CarmenLog log = read_carmen_log(in, "test", o);
   ASSERT_EQ(log.scans.size(), 2u);
   EXPECT_EQ(log.report.odom, 1u);
   EXPECT_EQ(log.report.scan_stamps_backwards, 1u);  // 100.2 after 100.5: kept, counted
@@ -43,11 +45,10 @@ TEST(CarmenLogTest, ReadsFlaserOdomAndParams) {
   EXPECT_NEAR(s.odometry.y, 2.0 - 0.1 * std::sin(0.5), 1e-12);
 }
 
-TEST(CarmenLogTest, BeamSpacingPiOverN) {
+TEST(CarmenLogTest, BeamSpacingPiOverNIsTheDefault) {
   std::istringstream in("FLASER 2 1.0 1.0 1.0 2.0 0.5 1.0 2.0 0.5 100.5 nohost 0.5\n");
-  CarmenReadOptions o;
-  o.spacing = BeamSpacing::kPiOverN;
-  const CarmenLog log = read_carmen_log(in, "test", o);
+  EXPECT_EQ(CarmenReadOptions{}.spacing, BeamSpacing::kPiOverN);
+  const CarmenLog log = read_carmen_log(in, "test");
   ASSERT_EQ(log.scans[0].scan.points.size(), 2u);
   EXPECT_NEAR(std::atan2(log.scans[0].scan.points[1].y, log.scans[0].scan.points[1].x), 0.0, 1e-6);  // -90 + 90
 }

@@ -58,7 +58,9 @@ TEST(MappingTest, ChainAndRelaxationRecoverTheTruePoses) {
   testing::TempDir dir("mapping");
   map::TileStore store = map::TileStore::create(dir.path / "map", map::MapMetadata{});
   map::TileCache cache(store);
-  MapBuilder builder(&cache, MapBuilderOptions{});
+  MapBuilderOptions rigid;
+  rigid.geopositioning = Geopositioning::kRigidBuffers;  // the paper's rigid buffers on the filter path
+  MapBuilder builder(&cache, rigid);
   for (const ScanInput& in : d.inputs) builder.add(in);
   builder.finish();
   const auto poses = builder.scan_poses();
@@ -71,7 +73,7 @@ TEST(MappingTest, ChainAndRelaxationRecoverTheTruePoses) {
     gps_sum += std::hypot(d.inputs[i].geo->x - d.truth[i].x, d.inputs[i].geo->y - d.truth[i].y);
   }
   const double mean = sum / static_cast<double>(poses.size());
-  EXPECT_LT(mean, 0.01);                                  // better than the GPS points themselves
+  EXPECT_LT(mean, 0.01);  // better than the GPS points themselves
   EXPECT_LT(mean, gps_sum / static_cast<double>(poses.size()));
   EXPECT_LT(mx, 0.03);
   EXPECT_EQ(builder.report().buffers, 8u);  // 160 frames, 20 new frames a buffer (+ the overlap frame)
@@ -91,6 +93,47 @@ TEST(MappingTest, ChainAndRelaxationRecoverTheTruePoses) {
   EXPECT_EQ(value({0.0, 30.0}), 50);
 }
 
+TEST(MappingTest, ElasticChainOnRtkFixesRecoversTheTruePoses) {
+  // The same drive with the elastic chain: fixes of an antenna 1 m ahead at every 10th scan, 1.5 cm
+  // noise plus a slow 2 cm drift (a receiver's correlated error), a short lag so that frames are held and
+  // projected window after window.
+  Drive d = make_drive(160, 11);
+  std::mt19937_64 rng(4);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  MapBuilderOptions o;
+  o.project = false;
+  o.lever_arm_car = {1.0, 0.0};
+  o.elastic_lag_frames = 40;
+  MapBuilder builder(nullptr, o);
+  double fix_sum = 0.0;
+  int fixes = 0;
+  for (std::size_t i = 0; i < d.inputs.size(); ++i) {
+    if (i % 10 == 5) {
+      const Vec2 ant = d.truth[i].apply({1.0, 0.0});
+      const double drift = 0.02 * std::sin(0.02 * static_cast<double>(i));
+      const Vec2 g{ant.x + drift + 0.015 * n01(rng), ant.y - drift + 0.015 * n01(rng)};
+      fix_sum += std::hypot(g.x - ant.x, g.y - ant.y);
+      ++fixes;
+      builder.add_fix({d.inputs[i].scan.stamp, g, 0.015 * 0.015});
+    }
+    builder.add(d.inputs[i]);
+  }
+  builder.finish();
+  const auto poses = builder.scan_poses();
+  ASSERT_EQ(poses.size(), d.truth.size());
+  double sum = 0.0, mx = 0.0;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const double e = std::hypot(poses[i].pose.x - d.truth[i].x, poses[i].pose.y - d.truth[i].y);
+    sum += e;
+    mx = std::max(mx, e);
+  }
+  const double mean = sum / static_cast<double>(poses.size());
+  EXPECT_LT(mean, fix_sum / fixes);  // better than the fixes themselves
+  EXPECT_LT(mean, 0.015);
+  EXPECT_LT(mx, 0.04);
+  EXPECT_GE(builder.report().buffers, 4u);  // 160 frames: windows of 20 new frames after a lag of 40
+}
+
 TEST(MappingTest, BufferOverlapFrameIsProjectedOnce) {
   // With given poses every frame is projected once; the matched build projects each frame once too:
   // a single hit cell seen by every frame reads 50 + frames * delta (clamped) in both.
@@ -98,6 +141,7 @@ TEST(MappingTest, BufferOverlapFrameIsProjectedOnce) {
   MapBuilderOptions o;
   o.buffer_size = 10;
   o.project = false;
+  o.geopositioning = Geopositioning::kRigidBuffers;
   MapBuilder builder(nullptr, o);
   for (const ScanInput& in : d.inputs) builder.add(in);
   builder.finish();

@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <future>
 #include <map>
 #include <mutex>
+#include <set>
 
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/tum.hpp"
@@ -15,6 +17,7 @@
 #include "perennial/sensor/dataset/csv_io.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/simulation/simulator.hpp"
+#include "perennial/simulation/truth.hpp"
 #include "perennial/simulation/world.hpp"
 #include "perennial/simulation/world_io.hpp"
 
@@ -26,6 +29,23 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 const char* case_update(int c) { return c == 1 ? "none" : (c == 2 ? "all" : "masked"); }
+bool has_mask(int c) { return c == 3 || c == 4; }
+
+/// Case 4's learning after a drive: the scans whose match was accepted (the pose the map just confirmed,
+/// the same trust the map update asks for, section V-A), at the drive's own estimated pose.
+map::DayFoldStats learn_from_drive(map::StationarityMap& stats, const map::TileGrid& grid,
+                                   const localization::DayInputs& in, const localization::DriveResult& r,
+                                   const map::StationarityOptions& o) {
+  map::DayObservations day(grid, o);
+  std::size_t k = 0;  // records are the scans from the drive's start on, in order
+  for (const localization::ScanRecord& rec : r.records) {
+    while (k < in.scans.size() && in.scans[k].stamp < rec.stamp) ++k;
+    if (k == in.scans.size()) break;
+    if (in.scans[k].stamp != rec.stamp || !rec.accepted) continue;
+    day.add_scan(in.scans[k], rec.estimate);
+  }
+  return stats.add_day(fmt::format("{}@{:.3f}", in.name, in.scans.front().stamp), day, o);
+}
 
 /// Occupancy share per day from a campaign manifest, if it matches what is asked.
 std::optional<std::vector<double>> reusable_campaign(const fs::path& sim_dir, const ExperimentOptions& o,
@@ -63,11 +83,12 @@ void ExperimentOptions::validate() const {
   if (days < 1) throw OptionsError("experiment: --days must be >= 1");
   if (cases.empty()) throw OptionsError("experiment: no case to run");
   for (int c : cases)
-    if (c < 1 || c > 3) throw OptionsError(fmt::format("experiment: case {} is not 1, 2 or 3", c));
+    if (c < 1 || c > 4) throw OptionsError(fmt::format("experiment: case {} is not 1, 2, 3 or 4", c));
   if (threads < 1) throw OptionsError("experiment: --threads must be >= 1");
   if (map_poses != "chain" && map_poses != "truth")
     throw OptionsError("experiment: --map-poses is chain or truth");
   localizer.validate();
+  stationarity.validate();
 }
 
 ExperimentResult run_experiment(const ExperimentOptions& o) {
@@ -148,6 +169,25 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   const map::MapSummary extent_summary = map::summarize_map(map::TileStore::open(base));
   if (!extent_summary.extent) throw InputError(fmt::format("{}: the day-1 map is empty", base.string()));
   const map::CellRect extent = *extent_summary.extent;
+  // The truth the masks are measured against (never used by the learning itself).
+  std::vector<map::Polygon> truth_fixed, truth_static;
+  {
+    std::set<std::string> fixed_ids;
+    for (const auto& f : simulation::fixed_structure_footprints(world)) {
+      truth_fixed.push_back(f.polygon);
+      fixed_ids.insert(f.id);
+    }
+    for (const auto& f : simulation::structure_footprints(world))
+      if (!fixed_ids.count(f.id)) truth_static.push_back(f.polygon);
+  }
+  const auto evaluate = [&](int c) {
+    return map::evaluate_mask(map::TileStore::open(case_map[c]), truth_fixed, truth_static);
+  };
+  // Case 4's statistics live in its map folder (empty on day 1: nothing learned yet).
+  std::optional<map::StationarityMap> learned;
+  std::mutex log_mutex;
+  if (std::count(o.cases.begin(), o.cases.end(), 4))
+    learned = map::StationarityMap::open(map::TileStore::open(case_map[4]));
   result.stages.push_back({"case maps and mask", seconds_since(t)});
 
   // 3. Day after day: the day is decoded once (the next one while this one is localized); the cases run
@@ -172,8 +212,22 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
         row.case_id = c;
         row.day = d;
         row.occupancy = occupancy[static_cast<std::size_t>(d - 1)];
+        if (has_mask(c)) row.mask = evaluate(c);
         const localization::DriveResult r = localization::localize_day(inputs, case_map[c], drive);
         row.summary = r.summary;
+        if (c == 4) {
+          const map::TileStore store = map::TileStore::open(case_map[c]);
+          const map::DayFoldStats f = learn_from_drive(*learned, store.grid(), inputs, r, o.stationarity);
+          learned->save();
+          const map::MaskWriteStats m = learned->write_mask(store, o.stationarity);
+          row.mask_after = evaluate(c);
+          const std::lock_guard lock(log_mutex);  // the cases run in parallel
+          log(
+              fmt::format("case 4 learned day {}: {} scans, {} cells observed; mask {} cells ({} decided), "
+                          "precision {:.3f}, recall {:.3f}",
+                          d, f.scans, f.cells_observed, m.fixed_cells, m.decided_cells,
+                          row.mask_after->precision(), row.mask_after->recall()));
+        }
         row.run_dir = o.out / "runs" / fmt::format("case{}", c) / fmt::format("day-{:02d}", d);
         localization::write_drive_outputs(row.run_dir, r);
         return row;
@@ -187,7 +241,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
       row.map_png = maps / fmt::format("case{}", row.case_id) / "png" / fmt::format("day-{:02d}.png", d);
       fs::create_directories(row.map_png.parent_path());
       io::write_rgb_png(row.map_png, map::render_mosaic(map::TileStore::open(case_map[row.case_id]), extent,
-                                                        {row.case_id == 3, 2}));
+                                                        {has_mask(row.case_id), 2}));
     }
     png_s += seconds_since(td);
     std::string line = fmt::format("day {:2d}/{} ({:3.0f} % full):", d, o.days,

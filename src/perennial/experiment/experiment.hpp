@@ -3,7 +3,9 @@
 // day 1, then localize every day in each case, each case's map carried to its next day:
 //   case 1: the map of day 1, never updated;
 //   case 2: the map left by the previous day, updated without a mask;
-//   case 3: the map left by the previous day, updated except the fixed mask (alpha > 1 in eq. 1).
+//   case 3: the map left by the previous day, updated except the fixed mask (alpha > 1 in eq. 1);
+//   case 4: as case 3, but with the mask learned from the drives themselves (map/stationarity.hpp): empty
+//           on day 1, relearned after every day from case 4's own estimated poses, no hand-drawn input.
 // Writes summary.csv, each drive's run folder, a PNG of each case's map after each day and report/.
 #include <filesystem>
 #include <functional>
@@ -12,6 +14,8 @@
 #include <vector>
 
 #include "perennial/localization/drive.hpp"
+#include "perennial/map/mask_evaluation.hpp"
+#include "perennial/map/stationarity.hpp"
 #include "perennial/mapping/build_map.hpp"
 
 namespace perennial::experiment {
@@ -20,7 +24,7 @@ struct ExperimentOptions {
   int days = 23;
   std::uint64_t seed = 1;
   std::optional<std::filesystem::path> world;  ///< a world YAML; default the built-in lot
-  std::vector<int> cases = {1, 2, 3};
+  std::vector<int> cases = {1, 2, 3, 4};
   std::filesystem::path out = "out/experiment";
   int threads = 2;               ///< simulation and the cases of a day run in parallel
   double route_length_m = 0.0;   ///< > 0: shorter drives (tests)
@@ -31,7 +35,8 @@ struct ExperimentOptions {
   /// onto RTK-GPS) or "truth" (the simulator's true poses: isolates the map-update policy under study
   /// from map-building errors). Truth by default while map building misses its accuracy goals.
   std::string map_poses = "truth";
-  double mask_grow_m = 0.10;  ///< the hand-drawn mask is dilated by this (drawing and map errors)
+  double mask_grow_m = 0.10;              ///< the hand-drawn mask is dilated by this (drawing and map errors)
+  map::StationarityOptions stationarity;  ///< case 4: how the mask is learned
   /// Progress lines for a terminal (may be empty).
   std::function<void(const std::string& line)> log;
   void validate() const;
@@ -44,6 +49,11 @@ struct CaseDay {
   localization::DriveSummary summary;
   std::filesystem::path run_dir;
   std::filesystem::path map_png;
+  /// Cases 3 and 4: the mask the drive used (the learned one before this day's learning), against the
+  /// simulator's true fixed structures.
+  std::optional<map::MaskEvaluation> mask;
+  /// Case 4: the mask learned after the day (used by the next day).
+  std::optional<map::MaskEvaluation> mask_after;
 };
 
 struct StageTime {

@@ -109,6 +109,87 @@ std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows) {
         fmt::format("Case 3 against case 2 on the last day: lateral std {:.1f} cm against {:.1f} cm. {}", l3,
                     l2, l3 < l2 ? "The mask helps, as in the paper." : "The mask does not help here."));
   }
+  if (by_case.count(3) && by_case.count(4)) {
+    // Case 4 against case 3 day by day (the same days, the same scans): the mean difference of the
+    // standard deviations against its standard error says whether the learned mask does as well.
+    std::map<int, const CaseDay*> c3;
+    for (const CaseDay* r : by_case[3]) c3[r->day] = r;
+    std::vector<double> d_lat, d_lon;
+    double m3 = 0, m4 = 0, n3 = 0, n4 = 0;
+    std::size_t div3 = 0, div4 = 0, better = 0;
+    for (const CaseDay* r : by_case[4]) {
+      const auto it = c3.find(r->day);
+      if (it == c3.end()) continue;
+      const auto& a = it->second->summary;
+      const auto& b = r->summary;
+      div3 += a.diverged;
+      div4 += b.diverged;
+      if (a.diverged || b.diverged) continue;
+      d_lat.push_back(100.0 * (b.lateral.std - a.lateral.std));
+      d_lon.push_back(100.0 * (b.longitudinal.std - a.longitudinal.std));
+      m3 += 100.0 * a.lateral.std;
+      m4 += 100.0 * b.lateral.std;
+      n3 += 100.0 * a.longitudinal.std;
+      n4 += 100.0 * b.longitudinal.std;
+      better += b.lateral.std <= a.lateral.std;
+    }
+    const auto mean_se = [](const std::vector<double>& v) {
+      double m = 0, q = 0;
+      for (double x : v) m += x / static_cast<double>(v.size());
+      for (double x : v) q += (x - m) * (x - m);
+      const double se = v.size() > 1
+                            ? std::sqrt(q / static_cast<double>(v.size() - 1) / static_cast<double>(v.size()))
+                            : 0.0;
+      return std::pair{m, se};
+    };
+    const double k = static_cast<double>(std::max<std::size_t>(d_lat.size(), 1));
+    const auto [dl, sel] = mean_se(d_lat);
+    const auto [dn, sen] = mean_se(d_lon);
+    // The verdict by a sign test on the days (robust to one bad day, which a mean is not): with no
+    // difference, the number of days case 4 is lower is Binomial(n, 1/2); two-sided p < 0.05 decides.
+    const auto sign_test = [](std::size_t lower, std::size_t n) {
+      double p = 0.0;
+      const std::size_t tail = std::min(lower, n - lower);
+      const double nd = static_cast<double>(n);
+      for (std::size_t i = 0; i <= tail; ++i) {
+        const double id = static_cast<double>(i);
+        p += std::exp(std::lgamma(nd + 1.0) - std::lgamma(id + 1.0) - std::lgamma(nd - id + 1.0) -
+                      nd * std::log(2.0));
+      }
+      return std::min(1.0, 2.0 * p);
+    };
+    std::size_t better_lon = 0;
+    for (std::size_t i = 0; i < d_lon.size(); ++i) better_lon += d_lon[i] <= 0.0;
+    const double p_lat = d_lat.empty() ? 1.0 : sign_test(better, d_lat.size());
+    const double p_lon = d_lon.empty() ? 1.0 : sign_test(better_lon, d_lon.size());
+    const auto verdict = [](double p, std::size_t lower, std::size_t n) {
+      if (p >= 0.05) return "no significant difference";
+      return 2 * lower > n ? "case 4 lower" : "case 4 higher";
+    };
+    std::string mask;
+    if (const CaseDay* last = by_case[4].back(); last->mask_after)
+      mask = fmt::format(
+          " The learned mask after day {}: {} cells, precision {:.2f} ({:.2f} counting other static "
+          "structures), recall {:.2f} of the observed fixed-structure outlines ({:.2f} within one cell).",
+          last->day, last->mask_after->mask_cells, last->mask_after->precision(),
+          last->mask_after->static_precision(), last->mask_after->recall(), last->mask_after->recall_near());
+    const bool as_good = div4 <= div3 && !(p_lat < 0.05 && 2 * better < d_lat.size()) &&
+                         !(p_lon < 0.05 && 2 * better_lon < d_lon.size());
+    out.push_back(fmt::format(
+        "Case 4 (update with the mask learned from the drives, no hand-drawn input; the paper's future "
+        "work). "
+        "Against case 3 over {} days both tracked: mean lateral std {:.2f} cm against {:.2f} cm (difference "
+        "{:+.2f} +/- {:.2f} cm per day), longitudinal {:.2f} against {:.2f} cm ({:+.2f} +/- {:.2f} cm); case "
+        "4 "
+        "as low or lower on {} of those days lateral (sign test p = {:.3f}: {}), {} longitudinal (p = "
+        "{:.3f}: "
+        "{}); diverged days {} against {}.{} {}",
+        d_lat.size(), m4 / k, m3 / k, dl, sel, n4 / k, n3 / k, dn, sen, better, p_lat,
+        verdict(p_lat, better, d_lat.size()), better_lon, p_lon, verdict(p_lon, better_lon, d_lon.size()),
+        div4, div3, mask,
+        as_good ? "Goal met: case 4 at least as good as case 3 without the hand-drawn mask."
+                : "Goal not met: case 4 is worse than case 3."));
+  }
   return out;
 }
 

@@ -61,10 +61,12 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
       "6px;text-align:right}"
       "th{background:#eee}.gallery img{width:32%;margin:2px;border:1px solid #ccc}.bad{color:crimson}"
       "figure{margin:1em 0}figcaption{font-size:13px;color:#555}</style></head><body>\n";
-  h += "<h1>Long-term localization in a changing parking lot: the three cases over " +
+  h += "<h1>Long-term localization in a changing parking lot: the cases over " +
        std::to_string(options.days) + " days</h1>\n<p>Simulated campaign (seed " +
        std::to_string(options.seed) +
        "), the map built on day 1, each case's map carried from day to day, as in the paper (section VI). "
+       "Case 4 is not in the paper: the map is updated as in case 3, but the fixed mask is learned "
+       "from the drives (empty on day 1, relearned after each day from case 4's own poses). "
        "Errors are against the simulator's true pose, in the true car frame (longitudinal along the heading, "
        "lateral "
        "to the left).</p>\n";
@@ -81,6 +83,13 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
   h += "<figure><img src=\"std_comparison.png\" alt=\"standard deviations\"><figcaption>The standard "
        "deviations of the "
        "cases on one chart (the paper's figure 9).</figcaption></figure>\n";
+  if (by_case.count(3) || by_case.count(4))
+    h +=
+        "<figure><img src=\"mask_quality.png\" alt=\"mask precision and recall\"><figcaption>The mask each "
+        "drive used, against the simulator's true fixed structures: precision (share of its cells on a fixed "
+        "structure) and recall (share of the observed outline cells of the fixed structures it holds). Case "
+        "3 "
+        "is drawn by hand (grown), case 4 learned.</figcaption></figure>\n";
   h += "<h2>The maps over the days</h2>\n";
   for (const auto& [c, rows] : by_case) {
     h += fmt::format("<h3>Case {}</h3><div class=\"gallery\">", c);
@@ -98,22 +107,26 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
     }
     h += "</div><p>After days ";
     for (const CaseDay* r : picks) h += std::to_string(r->day) + " ";
-    h += "(occupied dark, free light, unknown grey" + std::string(c == 3 ? ", fixed mask red" : "") +
-         ").</p>\n";
+    h += "(occupied dark, free light, unknown grey" +
+         std::string(c == 3 || c == 4 ? ", fixed mask red" : "") + ").</p>\n";
   }
   h += "<h2>Per day</h2><table><tr><th>case</th><th>day</th><th>occupancy</th><th>scans</th><th>matched</th>"
        "<th>lat mean</th><th>lat std</th><th>lat min</th><th>lat max</th><th>lon mean</th><th>lon std</th>"
-       "<th>lon min</th><th>lon max</th><th>max |e|</th><th>diverged</th></tr>\n";
+       "<th>lon min</th><th>lon max</th><th>max |e|</th><th>diverged</th><th>mask cells</th><th>mask "
+       "precision</th><th>mask recall</th></tr>\n";
   for (const CaseDay& r : result.rows) {
     const auto& s = r.summary;
     h += fmt::format(
         "<tr><td>{}</td><td>{}</td><td>{:.0f} %</td><td>{}</td><td>{}/{}</td><td>{:+.3f}</td><td>{:.3f}</td>"
         "<td>{:+.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td><td>{:.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td>"
-        "<td>{:.3f}</td><td class=\"{}\">{}</td></tr>\n",
+        "<td>{:.3f}</td><td class=\"{}\">{}</td>{}</tr>\n",
         r.case_id, r.day, 100.0 * r.occupancy, s.scans, s.counters.accepted, s.counters.matches,
         s.lateral.mean, s.lateral.std, s.lateral.min, s.lateral.max, s.longitudinal.mean, s.longitudinal.std,
         s.longitudinal.min, s.longitudinal.max, s.max_abs_error_m, s.diverged ? "bad" : "",
-        s.diverged ? "yes" : "no");
+        s.diverged ? "yes" : "no",
+        r.mask ? fmt::format("<td>{}</td><td>{:.3f}</td><td>{:.3f}</td>", r.mask->mask_cells,
+                             r.mask->precision(), r.mask->recall())
+               : std::string("<td></td><td></td><td></td>"));
   }
   h += "</table><p>Errors in metres.</p>\n";
   const auto& L = options.localizer;
@@ -133,8 +146,16 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
                   L.alpha_masked));
   row("map update", fmt::format("every {:.1f} m, delta {}", L.update_every_m, L.map_update.delta));
   row("points per match", fmt::format("up to {} within {:.0f} m", L.max_points, L.max_point_range_m));
-  row("hand-drawn mask",
+  row("hand-drawn mask (case 3)",
       fmt::format("the world's fixed structures (GeoJSON), grown by {:.2f} m", options.mask_grow_m));
+  const auto& S = options.stationarity;
+  row("learned mask (case 4)",
+      fmt::format(
+          "fixed when observed (>= {} rays) on >= {} days, occupied (hits > {:.0f} % of the day's rays) "
+          "on >= {:.0f} % of them and on the last; scans of accepted matches, every {:.1f} m, points "
+          "within {:.0f} m",
+          S.min_observations_per_day, S.min_days_observed, 100.0 * S.day_occupied_ratio,
+          100.0 * S.min_occupied_day_share, S.every_m, S.max_range_m));
   h += "</table>\n<h2>Time taken</h2><table>\n";
   for (const auto& s : result.stages) row(s.stage, fmt::format("{:.1f} s", s.seconds));
   h += "</table>\n";

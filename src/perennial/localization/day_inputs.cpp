@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
@@ -15,6 +16,11 @@
 namespace perennial::localization {
 namespace {
 
+double process_cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
 
 filter::Trajectory true_trajectory(const std::vector<sensor::TruePose>& rows) {
   std::vector<filter::TimedPose> poses;
@@ -27,9 +33,10 @@ filter::Trajectory true_trajectory(const std::vector<sensor::TruePose>& rows) {
 }  // namespace
 
 DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,
-                          const filter::GpsFusionOptions& ground_truth) {
+                          const filter::GpsFusionOptions& ground_truth, const DecodeOptions& decode) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
+  const double cpu0 = process_cpu_seconds();
   options.validate();
   const sensor::DayDataset day = sensor::load_day_dataset(day_dir);
   const sensor::DayRecordings rec = sensor::load_day_recordings(day);
@@ -41,19 +48,23 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
 
   // Odometry (prediction) and the odometry+RTK filter (ground truth of a real drive, initial pose).
   filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.odometry);
-  if (odo.steps.empty()) throw InputError(fmt::format("{}: odometry is empty", day.files.wheel_speeds.string()));
+  if (odo.steps.empty())
+    throw InputError(fmt::format("{}: odometry is empty", day.files.wheel_speeds.string()));
   const filter::Trajectory odom_trajectory(odo.poses);
   for (const auto& g : odo.report.wheel_gaps)
-    in.warnings.push_back(fmt::format("wheel speeds: gap of {:.2f} s at t={:.3f}: integrated across", g.duration(), g.start));
+    in.warnings.push_back(
+        fmt::format("wheel speeds: gap of {:.2f} s at t={:.3f}: integrated across", g.duration(), g.start));
   if (!rec.gps.empty()) {
     filter::GpsFusionOptions g = ground_truth;
     g.odometry = options.odometry;
     g.lever_arm_car = {day.gps_antenna_car_m.x, day.gps_antenna_car_m.y};
     try {
-      const filter::GpsFusionResult r = filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, day.georeference(), g);
+      const filter::GpsFusionResult r =
+          filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, day.georeference(), g);
       in.rtk = r.trajectory;
       for (const auto& d : r.report.dropouts)
-        in.warnings.push_back(fmt::format("GPS: no usable fix for {:.1f} s from t={:.3f}", d.duration(), d.start));
+        in.warnings.push_back(
+            fmt::format("GPS: no usable fix for {:.1f} s from t={:.3f}", d.duration(), d.start));
     } catch (const InputError& e) {
       in.warnings.push_back(fmt::format("RTK filter unavailable: {}", e.what()));
     }
@@ -78,10 +89,11 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
     in.truth_source = "none";
   }
   const auto t1 = Clock::now();
+  const double cpu1 = process_cpu_seconds();
   in.read_seconds = std::chrono::duration<double>(t1 - t0).count();
+  in.read_cpu_seconds = cpu1 - cpu0;
 
   // Every revolution's occupancy vector, motion-compensated with the odometry.
-  sensor::Vlp16PcapReader reader(day.files.lidar_pcap);
   sensor::OccupancyVectorOptions ov = options.occupancy;
   ov.max_range_m = std::min({ov.max_range_m, day.sensors.lidar_max_range_m, options.max_point_range_m});
   if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (with 0.2 m of margin)
@@ -90,10 +102,17 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
     ov.ego_half_width_m = 0.5 * day.vehicle.width_m + 0.2;
   }
   const sensor::OccupancyVectorBuilder builder(ov, day.T_car_lidar.isometry());
+  // Only returns that can reach the height band become points (no levelling is applied here): the same
+  // occupancy vectors from a fraction of the points (bench/localization_bench.cpp measures both ways).
+  sensor::Vlp16PcapOptions pcap;
+  if (decode.band_windows)
+    pcap.decoder.laser_windows =
+        sensor::band_range_windows(pcap.decoder.calibration, ov, day.T_car_lidar.isometry());
+  sensor::Vlp16PcapReader reader(day.files.lidar_pcap, pcap);
   const auto pose_at = [&](double t) { return *odom_trajectory.at(t, filter::Extrapolation::kClamp); };
   const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
   while (auto revolution = reader.next()) {
-    if (revolution->points.empty()) continue;
+    if (revolution->points.empty() && revolution->returns == 0) continue;  // nothing decoded
     const double stamp = builder.reference_time(*revolution);
     if (stamp < t_begin || stamp > t_end) continue;  // no odometry to predict with
     if (!in.scans.empty() && stamp <= in.scans.back().stamp) {
@@ -102,16 +121,23 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
     }
     in.scans.push_back(builder.build(*revolution, pose_at));
   }
+  in.lidar_returns = reader.stats().returns;
+  in.lidar_points = reader.stats().points;
   in.pcap_packets_skipped = reader.stats().skipped();
   in.pcap_gaps = reader.stats().gaps;
-  if (in.pcap_gaps > 0) in.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", in.pcap_gaps));
-  if (in.pcap_packets_skipped > 0) in.warnings.push_back(fmt::format("lidar: {} packets skipped", in.pcap_packets_skipped));
+  if (in.pcap_gaps > 0)
+    in.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", in.pcap_gaps));
+  if (in.pcap_packets_skipped > 0)
+    in.warnings.push_back(fmt::format("lidar: {} packets skipped", in.pcap_packets_skipped));
   if (in.scans_time_backwards > 0)
-    in.warnings.push_back(fmt::format("lidar: {} sweeps older than the previous one skipped", in.scans_time_backwards));
+    in.warnings.push_back(
+        fmt::format("lidar: {} sweeps older than the previous one skipped", in.scans_time_backwards));
   if (in.scans.empty())
-    throw InputError(fmt::format("{}: no LiDAR revolution overlaps the odometry", day.files.lidar_pcap.string()));
+    throw InputError(
+        fmt::format("{}: no LiDAR revolution overlaps the odometry", day.files.lidar_pcap.string()));
   in.odometry = std::move(odo.steps);
   in.decode_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
+  in.decode_cpu_seconds = process_cpu_seconds() - cpu1;
   return in;
 }
 

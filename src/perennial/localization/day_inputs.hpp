@@ -17,7 +17,7 @@ namespace perennial::localization {
 
 struct DayInputs {
   std::filesystem::path directory;
-  std::string name;                     ///< the day folder's name
+  std::string name;  ///< the day folder's name
   std::vector<filter::OdometryStep> odometry;
   std::optional<filter::Trajectory> rtk;    ///< odometry + RTK-GPS filter (absent without GPS)
   std::optional<filter::Trajectory> truth;  ///< simulator truth, else the RTK filter
@@ -28,12 +28,25 @@ struct DayInputs {
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::vector<std::string> warnings;
-  double read_seconds = 0.0;                ///< recordings, odometry, RTK filter
-  double decode_seconds = 0.0;              ///< pcap -> occupancy vectors
+  double read_seconds = 0.0;    ///< recordings, odometry, RTK filter
+  double decode_seconds = 0.0;  ///< pcap -> occupancy vectors
+  /// The same two stages in CPU time of the process (what one core spends, whatever else the machine runs).
+  double read_cpu_seconds = 0.0;
+  double decode_cpu_seconds = 0.0;
+  std::size_t lidar_returns = 0;  ///< returns in the pcap's sweeps
+  std::size_t lidar_points = 0;   ///< of them made into points (see DecodeOptions::band_windows)
+};
+
+/// How the pcap is decoded (the result is the same either way; for benchmarks and cross-checks).
+struct DecodeOptions {
+  /// true: the decoder makes points only of returns that can reach the occupancy vector's height band
+  /// (sensor::band_range_windows); false: of every return, as a generic pcap reader does.
+  bool band_windows = true;
 };
 
 /// Reads and decodes a day folder. Throws InputError naming the file on unreadable input.
 DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,
-                          const filter::GpsFusionOptions& ground_truth = {});
+                          const filter::GpsFusionOptions& ground_truth = {},
+                          const DecodeOptions& decode = {});
 
 }  // namespace perennial::localization

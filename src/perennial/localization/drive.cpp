@@ -65,7 +65,13 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
     }
     localizer->predict(filter::increment_between(in.odometry, previous_stamp, stamp));
     previous_stamp = stamp;
-    const ScanOutcome o = localizer->process(scan);
+    std::optional<PositionHint> hint;
+    if (options.gps_hints && in.rtk)
+      if (const auto p = in.rtk->at(stamp)) {
+        const auto P = in.rtk->covariance_at(stamp);
+        hint = PositionHint{{p->x, p->y}, P ? std::sqrt(std::max(0.5 * ((*P)(0, 0) + (*P)(1, 1)), 0.0)) : 1.0};
+      }
+    const ScanOutcome o = localizer->process(scan, hint);
     ScanRecord r;
     r.stamp = o.stamp;
     r.estimate = o.estimate;
@@ -73,6 +79,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
     r.matched = o.matched;
     r.accepted = o.accepted;
     r.map_updated = o.map_updated;
+    r.state = o.state;
     if (in.truth) r.truth = in.truth->at(o.stamp);
     if (r.truth) r.error = evaluation::pose_error(r.estimate, *r.truth);
     result.records.push_back(r);
@@ -87,6 +94,8 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   if (!localizer)
     throw InputError(fmt::format("{}: the drive never reached its start (no RTK pose or scans before --initial-pose)",
                                  in.directory.string()));
+  localizer->finish(result.records.empty() ? 0.0 : result.records.back().stamp);
+  s.lost_events = localizer->lost_events();
   const auto t_flush = Clock::now();
   cache.flush();  // atomic tile writes; a failure throws here with the file named
   s.stage_seconds.push_back({"recordings, odometry, RTK filter", in.read_seconds});
@@ -95,6 +104,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.stage_seconds.push_back({"sub-maps", localizer->stage_times().sub_map});
   s.stage_seconds.push_back({"matching", localizer->stage_times().matching});
   s.stage_seconds.push_back({"map update", localizer->stage_times().map_update});
+  s.stage_seconds.push_back({"recovery (wide search)", localizer->stage_times().recovery});
   s.stage_seconds.push_back({"tile write-back", std::chrono::duration<double>(Clock::now() - t_flush).count()});
 
   // Summary.

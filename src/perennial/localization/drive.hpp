@@ -21,6 +21,9 @@ struct DriveOptions {
   std::optional<filter::TimedPose> initial_pose;  ///< else the RTK filter's pose at the first scan
   filter::GpsFusionOptions ground_truth;           ///< the odometry+RTK filter (lever arm set from the day)
   std::function<void(double done_fraction)> progress;  ///< called now and then (may be empty)
+  /// Give the localizer the RTK filter's position at each scan: integrity checks against it, and a lost
+  /// localizer searches around it. The matching itself never uses GPS.
+  bool gps_hints = true;
 };
 
 /// One row per scan, as errors.csv holds it.
@@ -33,6 +36,7 @@ struct ScanRecord {
   bool matched = false;
   bool accepted = false;
   bool map_updated = false;
+  IntegrityState state = IntegrityState::kTracking;
 };
 
 struct DriveSummary {
@@ -53,6 +57,7 @@ struct DriveSummary {
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::size_t scans_time_backwards = 0;
+  std::vector<LostEvent> lost_events;  ///< when the vehicle was lost, why, and the recovery
   std::vector<std::string> warnings;  ///< what was odd with the input and how it was handled
   std::vector<std::pair<std::string, double>> stage_seconds;  ///< where the processing time went
 };

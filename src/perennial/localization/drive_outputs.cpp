@@ -29,14 +29,14 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
 
   std::string csv =
       "stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m,true_y_m,true_yaw_rad,lateral_m,longitudinal_m,yaw_error_rad,"
-      "matching_index,matched,accepted,map_updated\n";
+      "matching_index,matched,accepted,map_updated,integrity\n";
   for (const auto& r : result.records) {
     const auto opt = [&](double v) { return r.truth ? fmt::format("{:.4f}", v) : std::string("nan"); };
-    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{}\n", r.stamp, r.estimate.x,
+    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{},{}\n", r.stamp, r.estimate.x,
                        r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0), opt(r.truth ? r.truth->y : 0),
                        r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan", opt(r.error.lateral),
                        opt(r.error.longitudinal), r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.index,
-                       int(r.matched), int(r.accepted), int(r.map_updated));
+                       int(r.matched), int(r.accepted), int(r.map_updated), to_string(r.state));
   }
   io::write_file_atomically(out_dir / "errors.csv", csv);
 
@@ -61,6 +61,21 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "longest_rejection_run" << YAML::Value << s.counters.longest_rejection_run;
   out << YAML::Key << "map_updates" << YAML::Value << s.counters.map_updates;
   out << YAML::Key << "map_cells_changed" << YAML::Value << s.counters.cells_changed;
+  out << YAML::Key << "matches_map_out_of_date" << YAML::Value << s.counters.map_out_of_date;
+  out << YAML::Key << "lost" << YAML::Value << s.counters.lost;
+  out << YAML::Key << "recoveries" << YAML::Value << s.counters.recoveries;
+  out << YAML::Key << "lost_events" << YAML::Value << YAML::BeginSeq;
+  for (const LostEvent& e : s.lost_events) {
+    out << YAML::BeginMap;
+    out << YAML::Key << "start_s" << YAML::Value << e.start_stamp;
+    out << YAML::Key << "end_s" << YAML::Value << e.end_stamp;
+    out << YAML::Key << "reason" << YAML::Value << e.reason;
+    out << YAML::Key << "distance_m" << YAML::Value << e.distance_m;
+    out << YAML::Key << "recovered" << YAML::Value << e.recovered;
+    out << YAML::Key << "wide_searches" << YAML::Value << e.attempts;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
   out << YAML::Key << "drive_duration_s" << YAML::Value << s.drive_duration_s;
   out << YAML::Key << "time_taken_s" << YAML::Value << s.processing_s;
   out << YAML::Key << "real_time_factor" << YAML::Value << s.real_time_factor;

@@ -6,10 +6,15 @@
 
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/sub_map.hpp"
+#include "perennial/matching/matching_index.hpp"
+#include "perennial/matching/wide_search.hpp"
 
 namespace perennial::localization {
 
 namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 matching::ScanMatcherOptions matcher_options(const LocalizerOptions& o) {
   matching::ScanMatcherOptions m = o.matcher;
@@ -26,7 +31,8 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
       matcher_(matcher_options(options)),
       filter_(options.filter),
       rng_(options.seed),
-      last_match_stamp_(initial_stamp) {
+      last_match_stamp_(initial_stamp),
+      integrity_(options.integrity) {
   options_.validate();
   filter_.initialize(initial_pose, options_.initial_covariance);
 }
@@ -36,6 +42,7 @@ void Localizer::predict(const filter::OdometryIncrement& inc) {
   filter_.predict(inc.ds, inc.dyaw, inc.dt);
   distance_since_match_ += std::abs(inc.ds);
   distance_since_update_ += std::abs(inc.ds);
+  if (integrity_.state() == IntegrityState::kLost && !lost_events_.empty()) lost_events_.back().distance_m += std::abs(inc.ds);
 }
 
 OccupancyVector Localizer::thinned(const OccupancyVector& scan) {
@@ -69,10 +76,8 @@ OccupancyVector Localizer::thinned(const OccupancyVector& scan) {
   return out;
 }
 
-ScanOutcome Localizer::process(const OccupancyVector& scan) {
+ScanOutcome Localizer::process(const OccupancyVector& scan, const std::optional<PositionHint>& hint) {
   const double stamp = scan.stamp;
-  using Clock = std::chrono::steady_clock;
-  const auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
   ScanOutcome out;
   out.stamp = stamp;
   ++counters_.scans;
@@ -83,65 +88,161 @@ ScanOutcome Localizer::process(const OccupancyVector& scan) {
   if (due) {
     const auto t0 = Clock::now();
     v = thinned(scan);
-    times_.occupancy_vector += seconds(t0, Clock::now());
+    times_.occupancy_vector += seconds_since(t0);
   }
   if (due && !v.points.empty()) {
     out.points = v.points.size();
-    const Pose2 predicted = filter_.pose();
-    const double radius = options_.max_point_range_m + options_.submap_margin_m;
-    const auto t1 = Clock::now();
-    cache_.require_disc({predicted.x, predicted.y}, radius);
-    const map::SubMap sub = map::SubMap::assemble(cache_, {predicted.x, predicted.y}, radius);
-    const auto t2 = Clock::now();
-    const matching::ScanMatch m = matcher_.match(sub, v, predicted, filter_.pose_covariance(), rng_);
-    times_.sub_map += seconds(t1, t2);
-    times_.matching += seconds(t2, Clock::now());
     out.matched = true;
-    out.index = m.index;
-    ++counters_.matches;
     last_match_stamp_ = stamp;
     distance_since_match_ = 0.0;
-    if (m.accepted) {
-      filter::PoseUpdate u = filter_.update_pose(m.pose, m.covariance);
-      if (!u.accepted && ++gated_run_ >= options_.gate_yield_after) {
-        // The gate refused good-looking matches too often: trust the map over the filter this once,
-        // with the covariance widened to what the innovation says.
-        u = filter_.update_pose(m.pose, m.covariance + u.innovation_covariance);
-        if (!u.accepted) {
-          filter_.initialize(m.pose, m.covariance + filter_.pose_covariance());
-          u.accepted = true;
-        }
-        ++counters_.gate_yields;
-      }
-      out.accepted = u.accepted;
-      if (u.accepted) gated_run_ = 0;
-      else ++counters_.rejected_gate;
+    if (integrity_.state() == IntegrityState::kLost) {
+      const auto t0 = Clock::now();
+      out.recovered = try_recovery(v, hint, stamp);
+      times_.recovery += seconds_since(t0);
     } else {
-      ++counters_.rejected_threshold;
-    }
-    if (out.accepted) {
-      ++counters_.accepted;
-      rejection_run_ = 0;
-    } else {
-      counters_.longest_rejection_run = std::max(counters_.longest_rejection_run, ++rejection_run_);
-    }
-    // Map update (sections V-A, V-B): every update_every_m, at the estimated pose, only after a good match.
-    if (options_.update != UpdateMode::kNone && out.accepted && distance_since_update_ >= options_.update_every_m) {
-      map::MapUpdateOptions u = options_.map_update;
-      u.respect_mask = options_.update == UpdateMode::kMasked;
-      const auto t3 = Clock::now();
-      const map::MapUpdateStats s = map::apply_map_frame(cache_, map::build_map_frame(cache_.grid(), v, filter_.pose()), u);
-      times_.map_update += seconds(t3, Clock::now());
-      counters_.cells_changed += s.changed_cells;
-      ++counters_.map_updates;
-      distance_since_update_ = 0.0;
-      out.map_updated = true;
+      track(v, hint, out);
     }
   }
   out.estimate = filter_.pose();
   out.covariance = filter_.pose_covariance();
+  out.state = integrity_.state();
   cache_.end_scan();
   return out;
+}
+
+void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out) {
+  const double stamp = v.stamp;
+  const Pose2 predicted = filter_.pose();
+  const double radius = options_.max_point_range_m + options_.submap_margin_m;
+  const auto t1 = Clock::now();
+  cache_.require_disc({predicted.x, predicted.y}, radius);
+  const map::SubMap sub = map::SubMap::assemble(cache_, {predicted.x, predicted.y}, radius);
+  const auto t2 = Clock::now();
+  const matching::ScanMatch m = matcher_.match(sub, v, predicted, filter_.pose_covariance(), rng_);
+  times_.sub_map += std::chrono::duration<double>(t2 - t1).count();
+  times_.matching += seconds_since(t2);
+  out.index = m.index;
+  ++counters_.matches;
+  bool gate_refused = false;
+  if (m.accepted) {
+    filter::PoseUpdate u = filter_.update_pose(m.pose, m.covariance);
+    if (!u.accepted && !options_.integrity.enabled && ++gated_run_ >= options_.gate_yield_after) {
+      // The gate refused good-looking matches too often: trust the map over the filter this once,
+      // with the covariance widened to what the innovation says.
+      u = filter_.update_pose(m.pose, m.covariance + u.innovation_covariance);
+      if (!u.accepted) {
+        filter_.initialize(m.pose, m.covariance + filter_.pose_covariance());
+        u.accepted = true;
+      }
+      ++counters_.gate_yields;
+    }
+    out.accepted = u.accepted;
+    gate_refused = !u.accepted;
+    if (u.accepted) gated_run_ = 0;
+    else ++counters_.rejected_gate;
+  } else {
+    ++counters_.rejected_threshold;
+  }
+  if (out.accepted) {
+    ++counters_.accepted;
+    rejection_run_ = 0;
+  } else {
+    counters_.longest_rejection_run = std::max(counters_.longest_rejection_run, ++rejection_run_);
+  }
+
+  // Integrity: what this match says about the estimate (integrity.hpp).
+  bool suspicious = false;
+  if (options_.integrity.enabled) {
+    MatchEvidence e;
+    e.index = m.index;
+    e.above_threshold = m.accepted;
+    e.gate_refused = gate_refused;
+    const matching::MatchingIndexResult on_mask = matching::matching_index_reference(sub, v.points, m.pose, 1.0);
+    e.fixed_share = static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
+    if (hint) {
+      e.gps_distance_m = std::hypot(predicted.x - hint->position.x, predicted.y - hint->position.y);
+      e.gps_sigma_m = hint->sigma_m;
+    }
+    const bool was_lost = integrity_.state() == IntegrityState::kLost;
+    const IntegrityAssessment a = integrity_.assess(e);
+    suspicious = a.suspicious;
+    if (a.state == IntegrityState::kMapOutOfDate) ++counters_.map_out_of_date;
+    if (!was_lost && a.state == IntegrityState::kLost) {
+      ++counters_.lost;
+      lost_events_.push_back({stamp, stamp, a.reason, 0.0, false, 0});
+    }
+  }
+
+  // Map update (sections V-A, V-B): every update_every_m, at the estimated pose, only after a good match,
+  // never while the vehicle may be lost (a wrong pose would write the scan into the wrong cells).
+  if (options_.update != UpdateMode::kNone && out.accepted && !suspicious &&
+      integrity_.state() != IntegrityState::kLost && distance_since_update_ >= options_.update_every_m) {
+    map::MapUpdateOptions u = options_.map_update;
+    u.respect_mask = options_.update == UpdateMode::kMasked;
+    const auto t3 = Clock::now();
+    const map::MapUpdateStats s = map::apply_map_frame(cache_, map::build_map_frame(cache_.grid(), v, filter_.pose()), u);
+    times_.map_update += seconds_since(t3);
+    counters_.cells_changed += s.changed_cells;
+    ++counters_.map_updates;
+    distance_since_update_ = 0.0;
+    out.map_updated = true;
+  }
+}
+
+bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp) {
+  LostEvent& event = lost_events_.back();
+  const RecoveryOptions& r = options_.recovery;
+  if (event.attempts > 0 && stamp - last_recovery_attempt_ < r.attempt_every_s) return false;
+  last_recovery_attempt_ = stamp;
+  const std::size_t attempt = event.attempts++;
+  double radius = r.radii_m[std::min(attempt, r.radii_m.size() - 1)];
+  const Pose2 estimate = filter_.pose();
+  Vec2 center{estimate.x, estimate.y};
+  if (hint) {
+    // The GPS fix knows where the car is better than dead reckoning since lost: search around it only.
+    center = hint->position;
+    radius = std::max(r.radii_m.front(), 3.0 * hint->sigma_m);
+  }
+  const double sub_radius = radius + options_.max_point_range_m + options_.submap_margin_m;
+  cache_.require_disc(center, sub_radius);
+  const map::SubMap sub = map::SubMap::assemble(cache_, center, sub_radius);
+  matching::WideSearchOptions w = r.search;
+  w.radius_m = radius;
+  w.yaw_half_range_rad = r.yaw_half_range_rad;
+  const matching::WideSearchResult res = matching::wide_search(sub, v, center, estimate.yaw, w, matcher_, rng_);
+  if (!res.found || !res.best.accepted) return false;
+  const double gps_gate = hint ? std::max(options_.integrity.gps_gate_m, options_.integrity.gps_gate_sigmas * hint->sigma_m) : 0.0;
+  const auto near_fix = [&](const Pose2& p) {
+    return std::hypot(p.x - hint->position.x, p.y - hint->position.y) <= gps_gate;
+  };
+  if (hint && !near_fix(res.best.pose)) return false;
+  // Two answers alike: wait for a better place (with a fix, only a rival the fix allows counts).
+  const bool rival = res.runner_up_index > 0.0 && (!hint || near_fix(res.runner_up));
+  if (rival && res.best.index - res.runner_up_index < r.min_margin) return false;
+  // Without a GPS fix to agree with, the fixed structures must: the answer has to put a usual share of the
+  // scan on them (with a fix, the place may simply have few of them).
+  if (const auto level = integrity_.baseline_fixed_share();
+      !hint && level && *level >= options_.integrity.min_fixed_share) {
+    const matching::MatchingIndexResult on_mask = matching::matching_index_reference(sub, v.points, res.best.pose, 1.0);
+    const double share = static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
+    if (share < options_.integrity.fixed_drop_ratio * *level) return false;  // the fixed structures disagree
+  }
+  // Found: the filter restarts there, as uncertain as the match plus the search's own spacing.
+  const double s = w.coarse_step_m;
+  const Eigen::Matrix3d spacing = Eigen::Vector3d(s * s, s * s, 0.02 * 0.02).asDiagonal();
+  filter_.initialize(res.best.pose, res.best.covariance + spacing);
+  integrity_.recovered();
+  event.end_stamp = stamp;
+  event.recovered = true;
+  ++counters_.recoveries;
+  gated_run_ = 0;
+  rejection_run_ = 0;
+  distance_since_update_ = 0.0;
+  return true;
+}
+
+void Localizer::finish(double stamp) {
+  if (!lost_events_.empty() && !lost_events_.back().recovered) lost_events_.back().end_stamp = stamp;
 }
 
 }  // namespace perennial::localization

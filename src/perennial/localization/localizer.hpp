@@ -4,7 +4,10 @@
 // matching index passes the threshold, the match updates the filter; every 5 m of accepted matching the
 // map frame at the estimated pose updates the tiles (eq. 2), never while matches are being rejected.
 // No file I/O here: the drive pipeline (drive.hpp) feeds it.
+#include <optional>
 #include <random>
+#include <string>
+#include <vector>
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/localization/localizer_options.hpp"
@@ -22,6 +25,24 @@ struct ScanOutcome {
   double index = 0.0;               ///< matching index of the best pose (0 when not matched)
   bool map_updated = false;
   std::size_t points = 0;           ///< occupancy vector points used
+  IntegrityState state = IntegrityState::kTracking;  ///< after this scan
+  bool recovered = false;           ///< a wide search found the vehicle again at this scan
+};
+
+/// A position from elsewhere (a GPS fix), used only to seed and check the search of a lost localizer.
+struct PositionHint {
+  Vec2 position;
+  double sigma_m = 1.0;
+};
+
+/// One time the vehicle was lost: when, why, how far it drove until the recovery.
+struct LostEvent {
+  double start_stamp = 0.0;
+  double end_stamp = 0.0;      ///< recovery time (or the last scan when never recovered)
+  std::string reason;
+  double distance_m = 0.0;     ///< driven while lost (odometry)
+  bool recovered = false;
+  std::size_t attempts = 0;    ///< wide searches run
 };
 
 struct LocalizerCounters {
@@ -34,6 +55,9 @@ struct LocalizerCounters {
   std::size_t map_updates = 0;
   std::size_t cells_changed = 0;
   std::size_t longest_rejection_run = 0;  ///< most consecutive rejected matches
+  std::size_t lost = 0;                   ///< times the integrity monitor declared the vehicle lost
+  std::size_t recoveries = 0;             ///< ... and a wide search found it again
+  std::size_t map_out_of_date = 0;        ///< matches judged "map out of date" (index low, fixed structures agree)
 };
 
 class Localizer {
@@ -43,7 +67,10 @@ class Localizer {
   /// Odometry since the previous call (distance, heading change, time).
   void predict(const filter::OdometryIncrement& increment);
   /// One revolution's occupancy vector (car frame, at `scan.stamp`, after predict() up to that time).
-  ScanOutcome process(const OccupancyVector& scan);
+  /// `hint`: a GPS fix at that time if there is one (only a lost localizer uses it).
+  ScanOutcome process(const OccupancyVector& scan, const std::optional<PositionHint>& hint = std::nullopt);
+  /// Closes an open lost event at the end of the drive.
+  void finish(double stamp);
 
   /// Time spent per stage [s] (occupancy vectors, sub-map assembly, matching, map update).
   struct StageTimes {
@@ -51,15 +78,21 @@ class Localizer {
     double sub_map = 0.0;
     double matching = 0.0;
     double map_update = 0.0;
+    double recovery = 0.0;
   };
   [[nodiscard]] const StageTimes& stage_times() const { return times_; }
 
   [[nodiscard]] Pose2 pose() const { return filter_.pose(); }
   [[nodiscard]] const filter::PoseFilter& filter() const { return filter_; }
   [[nodiscard]] const LocalizerCounters& counters() const { return counters_; }
+  [[nodiscard]] const std::vector<LostEvent>& lost_events() const { return lost_events_; }
+  [[nodiscard]] IntegrityState state() const { return integrity_.state(); }
 
  private:
   OccupancyVector thinned(const OccupancyVector& scan);
+  /// One wide-search attempt of a lost localizer; true when it found the vehicle.
+  bool try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp);
+  void track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out);
 
   map::TileCache& cache_;
   LocalizerOptions options_;
@@ -74,6 +107,9 @@ class Localizer {
   std::size_t gated_run_ = 0;
   LocalizerCounters counters_;
   StageTimes times_;
+  IntegrityMonitor integrity_;
+  double last_recovery_attempt_ = 0.0;
+  std::vector<LostEvent> lost_events_;
 };
 
 }  // namespace perennial::localization

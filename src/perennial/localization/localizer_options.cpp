@@ -29,6 +29,12 @@ void LocalizerOptions::validate() const {
   if (alpha_masked < 0.0) throw OptionsError("alpha_masked must be >= 0");
   if (map_update.delta < 0 || map_update.delta > 100) throw OptionsError("map update delta must be in 0..100");
   matcher.validate();
+  integrity.validate();
+  recovery.search.validate();
+  if (!(recovery.attempt_every_s >= 0.0)) throw OptionsError("recovery attempt_every_s must be >= 0");
+  if (recovery.radii_m.empty()) throw OptionsError("recovery radii must not be empty");
+  for (double r : recovery.radii_m)
+    if (!(r > 0.0)) throw OptionsError("recovery radii must be > 0");
   filter.validate();
   odometry.validate();
 }

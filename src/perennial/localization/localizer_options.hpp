@@ -4,11 +4,15 @@
 #include <cstdint>
 #include <optional>
 
+#include <vector>
+
 #include "perennial/filter/odometry.hpp"
+#include "perennial/localization/integrity.hpp"
 #include "perennial/filter/pose_filter.hpp"
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/tile_cache.hpp"
 #include "perennial/matching/scan_matcher.hpp"
+#include "perennial/matching/wide_search.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 
 namespace perennial::localization {
@@ -19,6 +23,21 @@ enum class UpdateMode : std::uint8_t { kNone, kAll, kMasked };
 const char* to_string(UpdateMode mode);
 /// Parses "none", "all" or "masked"; throws OptionsError otherwise.
 UpdateMode parse_update_mode(const std::string& text);
+
+/// How a lost localizer finds itself again: wide searches around the GPS fix when there is one (else
+/// around the dead-reckoned estimate), growing attempt after attempt, until one answer passes and is unique.
+struct RecoveryOptions {
+  std::vector<double> radii_m = {3.0, 6.0, 12.0};  ///< search radius of attempt 1, 2, ... (then the last)
+  /// At most one wide search per this much drive time: a 12 m search over every heading costs about a
+  /// second of one core, and the car has to move to new structures before a new search can succeed.
+  double attempt_every_s = 2.0;
+  /// Headings searched: +- this around the estimate's (pi: any; a kidnapped car may face anywhere).
+  double yaw_half_range_rad = 3.14159265358979;
+  /// The answer must beat the best distinct other pose by this much of eq. 1: a lot has rows alike, and
+  /// picking one of two equal answers is how a localizer gets lost for good.
+  double min_margin = 0.02;
+  matching::WideSearchOptions search;  ///< radius and heading range set per attempt
+};
 
 struct LocalizerOptions {
   UpdateMode update = UpdateMode::kMasked;
@@ -36,9 +55,12 @@ struct LocalizerOptions {
   /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
   /// three); 0.3 m / 2 deg does not, but cannot absorb an RTK start more than ~1 m off (day 4 of seed 1).
   Eigen::Matrix3d initial_covariance = Eigen::Vector3d(0.30 * 0.30, 0.30 * 0.30, 0.035 * 0.035).asDiagonal();
-  /// After this many consecutive matches refused by the filter's gate the gate yields once: a filter that
-  /// refuses every match can never recover from its own error.
+  /// With integrity disabled: after this many consecutive matches refused by the filter's gate the gate
+  /// yields once (a filter that refuses every match can never recover from its own error). With integrity
+  /// on, refusals make the vehicle lost and the recovery's wide search decides instead.
   std::size_t gate_yield_after = 5;
+  IntegrityOptions integrity;        ///< lost or not (integrity.hpp)
+  RecoveryOptions recovery;
   std::uint64_t seed = 1;            ///< the matcher's random poses
   matching::ScanMatcherOptions matcher;
   filter::PoseFilterOptions filter = [] {

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "perennial/core/error.hpp"
@@ -25,13 +26,14 @@ void BuildMapOptions::validate() const {
   builder.validate();
   grid.validate();
   if (vehicle_margin_m < 0.0) throw OptionsError("build-map: vehicle_margin_m must be >= 0");
+  if (!(carmen_icp_prior_sigma_xy_m > 0.0) || !(carmen_icp_prior_sigma_yaw_rad > 0.0))
+    throw OptionsError("build-map: carmen_icp_prior sigmas must be > 0");
   if (!(given_pose_tolerance_s > 0.0)) throw OptionsError("build-map: given_pose_tolerance_s must be > 0");
 }
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
 
 bool usable_fix(const sensor::GpsFix& f, bool rtk_only) {
   if (f.quality == sensor::GpsFix::Quality::kNone) return false;
@@ -85,11 +87,14 @@ filter::Trajectory read_pose_file(const std::filesystem::path& file) {
   in.clear();
   in.seekg(0);
   std::vector<filter::TimedPose> rows;
-  if (columns == 8) rows = evaluation::read_tum(in, file.string());
-  else if (columns == 4) rows = evaluation::read_xyt_poses(in, file.string());
+  if (columns == 8)
+    rows = evaluation::read_tum(in, file.string());
+  else if (columns == 4)
+    rows = evaluation::read_xyt_poses(in, file.string());
   else
-    throw InputError(fmt::format("{}: not a pose file: the first data line has {} columns (TUM has 8, `t x y theta` 4)",
-                                 file.string(), columns));
+    throw InputError(
+        fmt::format("{}: not a pose file: the first data line has {} columns (TUM has 8, `t x y theta` 4)",
+                    file.string(), columns));
   if (rows.empty()) throw InputError(fmt::format("{}: no pose in the file", file.string()));
   return filter::build_trajectory(rows).trajectory;
 }
@@ -103,10 +108,11 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
   const sensor::DayRecordings rec = sensor::load_day_recordings(ds);
   const std::string where = day_dir.string();
   if (rec.wheel_speeds.empty())
-    throw InputError(fmt::format("{}: no odometry: {} has no wheel-speed sample", where, ds.files.wheel_speeds.string()));
+    throw InputError(
+        fmt::format("{}: no odometry: {} has no wheel-speed sample", where, ds.files.wheel_speeds.string()));
   if (rec.imu.empty())
-    throw InputError(fmt::format("{}: no odometry: {} has no IMU sample (the yaw rate comes from the gyro)", where,
-                                 ds.files.imu.string()));
+    throw InputError(fmt::format("{}: no odometry: {} has no IMU sample (the yaw rate comes from the gyro)",
+                                 where, ds.files.imu.string()));
 
   BuildMapReport report;
   std::optional<filter::Trajectory> given;
@@ -115,25 +121,40 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
     given = read_pose_file(*options.poses);
     options.builder.source = PoseSource::kGiven;
   } else {
-    const std::size_t usable = static_cast<std::size_t>(std::count_if(
-        rec.gps.begin(), rec.gps.end(), [&](const sensor::GpsFix& f) { return usable_fix(f, options.fusion.rtk_only); }));
+    const std::size_t usable =
+        static_cast<std::size_t>(std::count_if(rec.gps.begin(), rec.gps.end(), [&](const sensor::GpsFix& f) {
+          return usable_fix(f, options.fusion.rtk_only);
+        }));
     if (usable == 0)
-      throw InputError(fmt::format(
-          "{}: no GPS fix: {} holds {} fixes, none {}; the map cannot be geo-referenced (give --poses FILE to build "
-          "it from known poses)",
-          where, ds.files.gps.string(), rec.gps.size(), options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
+      throw InputError(
+          fmt::format("{}: no GPS fix: {} holds {} fixes, none {}; the map cannot be geo-referenced (give "
+                      "--poses FILE to build "
+                      "it from known poses)",
+                      where, ds.files.gps.string(), rec.gps.size(),
+                      options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
     options.fusion.lever_arm_car = {ds.gps_antenna_car_m.x, ds.gps_antenna_car_m.y};
     try {
-      fused = filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, ds.georeference(), options.fusion);
+      fused =
+          filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, ds.georeference(), options.fusion);
     } catch (const InputError& e) {
       throw InputError(fmt::format("{}: the odometry+GPS filter could not run: {}", where, e.what()));
     }
     report.fusion = fused.report;
-    if (fused.trajectory.empty()) throw InputError(fmt::format("{}: the odometry+GPS filter gave no pose", where));
+    if (fused.trajectory.empty())
+      throw InputError(fmt::format("{}: the odometry+GPS filter gave no pose", where));
   }
-  const filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.fusion.odometry);
+  filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.fusion.odometry);
+  // The wheel odometry's distance scale as the filter estimated it against the fixes: a constant factor s
+  // on every step's distance scales the integrated positions by s (the headings are unchanged). Without it
+  // the odometry prior of every match and the motion compensation carry the scale error (measured on
+  // simulated day 1: s = 1.004, the raw chain 0.2 % short).
+  if (!given && options.use_filter_speed_scale) {
+    const double k = fused.final_speed_scale;
+    for (filter::TimedPose& p : odo.poses) p.pose = Pose2{k * p.pose.x, k * p.pose.y, p.pose.yaw};
+  }
   const filter::Trajectory odometry = filter::build_trajectory(odo.poses).trajectory;
-  if (odometry.size() < 2) throw InputError(fmt::format("{}: no odometry: fewer than two odometry poses", where));
+  if (odometry.size() < 2)
+    throw InputError(fmt::format("{}: no odometry: fewer than two odometry poses", where));
 
   std::optional<map::TileStore> store;
   std::optional<map::TileCache> cache;
@@ -143,13 +164,28 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
   } else {
     options.builder.project = false;
   }
+  options.builder.lever_arm_car = {ds.gps_antenna_car_m.x, ds.gps_antenna_car_m.y};
   MapBuilder builder(cache ? &*cache : nullptr, options.builder);
+  if (!given) {  // the RTK fixes themselves, for the elastic chain (chain_smoother.hpp)
+    const Georeference geo = ds.georeference();
+    double last = -std::numeric_limits<double>::infinity();
+    for (const sensor::GpsFix& f : rec.gps) {
+      if (!usable_fix(f, options.fusion.rtk_only) || !(f.stamp > last)) continue;
+      last = f.stamp;
+      const EnuPoint e = geo.to_local({f.latitude_deg, f.longitude_deg, f.altitude_m});
+      const double s2 = 0.5 * (f.sigma_east_m * f.sigma_east_m + f.sigma_north_m * f.sigma_north_m);
+      const double floor2 = options.fusion.min_sigma_m * options.fusion.min_sigma_m;
+      const double k2 = options.fusion.sigma_scale * options.fusion.sigma_scale;
+      builder.add_fix({f.stamp, {e.east, e.north}, std::max(s2, floor2) * k2});
+    }
+  }
   const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, ds.T_car_lidar.isometry());
   sensor::Vlp16PcapReader reader(ds.files.lidar_pcap);
   const auto pose_at = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
   const sensor::VehicleGeometry& v = ds.vehicle;
   const double m = options.vehicle_margin_m;
-  const double bx0 = -v.rear_overhang_m - m, bx1 = v.length_m - v.rear_overhang_m + m, by = 0.5 * v.width_m + m;
+  const double bx0 = -v.rear_overhang_m - m, bx1 = v.length_m - v.rear_overhang_m + m,
+               by = 0.5 * v.width_m + m;
   while (auto rev = reader.next()) {
     ++report.revolutions;
     if (!rev->complete) {
@@ -160,7 +196,8 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
     in.scan = ov_builder.build(*rev, pose_at);
     if (options.drop_vehicle_points) {
       const std::size_t before = in.scan.points.size();
-      std::erase_if(in.scan.points, [&](const Point2f& p) { return p.x > bx0 && p.x < bx1 && std::abs(p.y) < by; });
+      std::erase_if(in.scan.points,
+                    [&](const Point2f& p) { return p.x > bx0 && p.x < bx1 && std::abs(p.y) < by; });
       report.vehicle_points_dropped += before - in.scan.points.size();
     }
     const double t = in.scan.stamp;
@@ -189,8 +226,8 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
   return report;
 }
 
-BuildMapReport build_map_from_carmen(const std::filesystem::path& log_file, const std::filesystem::path& map_dir,
-                                     const BuildMapOptions& options) {
+BuildMapReport build_map_from_carmen(const std::filesystem::path& log_file,
+                                     const std::filesystem::path& map_dir, const BuildMapOptions& options) {
   const auto t0 = Clock::now();
   const CarmenLog log = read_carmen_log(log_file, options.carmen, /*require_odometry=*/!options.poses);
   BuildMapReport r = build_map_from_carmen(log, map_dir, options);
@@ -210,6 +247,8 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
   } else {
     options.builder.source = PoseSource::kMatchedOnly;
   }
+  options.builder.scan_to_scan.icp_prior_sigma_xy_m = options.carmen_icp_prior_sigma_xy_m;
+  options.builder.scan_to_scan.icp_prior_sigma_yaw_rad = options.carmen_icp_prior_sigma_yaw_rad;
   std::optional<map::TileStore> store;
   std::optional<map::TileCache> cache;
   if (!map_dir.empty()) {

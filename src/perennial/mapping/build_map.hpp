@@ -16,15 +16,23 @@ namespace perennial::mapping {
 
 struct BuildMapOptions {
   MapBuilderOptions builder;
-  map::TileGridOptions grid;                  ///< 30 m tiles of 0.10 m (paper)
+  map::TileGridOptions grid;  ///< 30 m tiles of 0.10 m (paper)
   map::TileCacheOptions cache;
   sensor::OccupancyVectorOptions occupancy = default_occupancy();
-  filter::GpsFusionOptions fusion;            ///< lever arm taken from dataset.yaml
-  bool drop_vehicle_points = true;            ///< drop points on the car's own body (roof, bonnet)
-  double vehicle_margin_m = 0.3;              ///< around the body box [m]
-  std::optional<std::filesystem::path> poses; ///< build from these poses (TUM or `t x y theta`), no matching
-  std::size_t max_scans = 0;                  ///< stop after this many scans (0 = all)
-  CarmenReadOptions carmen;                   ///< for .clf logs
+  filter::GpsFusionOptions fusion;             ///< lever arm taken from dataset.yaml
+  bool drop_vehicle_points = true;             ///< drop points on the car's own body (roof, bonnet)
+  double vehicle_margin_m = 0.3;               ///< around the body box [m]
+  std::optional<std::filesystem::path> poses;  ///< build from these poses (TUM or `t x y theta`), no matching
+  /// Scale the odometry's distances by the speed scale the odometry+RTK filter estimated (day folders).
+  bool use_filter_speed_scale = true;
+  std::size_t max_scans = 0;  ///< stop after this many scans (0 = all)
+  CarmenReadOptions carmen;   ///< for .clf logs
+  /// For .clf logs, the odometry prior of the point-to-line refinement (ScanToScanOptions::icp_prior_*):
+  /// those robots' wheel odometry drifts in heading; with the day-folder prior (sigma 1 mrad, made for a
+  /// gyro) the intel chain turned -0.44 deg per short relation (2 s) and its relations error was 5.0 m;
+  /// with this weak prior the bias is gone (+0.003 deg) and the error 2.2 m.
+  double carmen_icp_prior_sigma_xy_m = 0.2;
+  double carmen_icp_prior_sigma_yaw_rad = 0.05;
   /// Given carmen poses are used for scans stamped within this of a pose [s] (no interpolation: the
   /// GMapping poses are ~3 s apart).
   double given_pose_tolerance_s = 1e-3;
@@ -39,7 +47,7 @@ struct BuildMapOptions {
 
 struct BuildMapReport {
   MapBuilderReport builder;
-  std::size_t revolutions = 0;           ///< read from the pcap (or laser scans of the log)
+  std::size_t revolutions = 0;             ///< read from the pcap (or laser scans of the log)
   std::size_t incomplete_revolutions = 0;  ///< partial sweeps (first/last) skipped
   std::size_t vehicle_points_dropped = 0;
   std::size_t tiles = 0;                 ///< tiles in the map folder at the end
@@ -50,10 +58,11 @@ struct BuildMapReport {
   /// absolute yaw error [rad].
   std::optional<evaluation::Summary> frame_position_error_m;
   std::optional<evaluation::Summary> frame_yaw_error_rad;
-  CarmenReport carmen;                   ///< carmen logs
+  CarmenReport carmen;  ///< carmen logs
 };
 
-/// Whether `path` is a CARMEN log (.clf, .clf.gz, .clf.bz2, .log, .log.gz, .log.bz2) rather than a day folder.
+/// Whether `path` is a CARMEN log (.clf, .clf.gz, .clf.bz2, .log, .log.gz, .log.bz2) rather than a day
+/// folder.
 bool is_carmen_log(const std::filesystem::path& path);
 
 /// A day folder into `map_dir` (georeference from the dataset's origin). Throws InputError with a clear
@@ -63,8 +72,8 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
 
 /// A CARMEN log into `map_dir` (no GPS: the default georeference; the chain alone, or the given poses).
 /// With map_dir empty nothing is written (the chain's poses only, for the relations benchmark).
-BuildMapReport build_map_from_carmen(const std::filesystem::path& log_file, const std::filesystem::path& map_dir,
-                                     const BuildMapOptions& options);
+BuildMapReport build_map_from_carmen(const std::filesystem::path& log_file,
+                                     const std::filesystem::path& map_dir, const BuildMapOptions& options);
 /// The same on a log already read (tests run on an excerpt).
 BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem::path& map_dir,
                                      const BuildMapOptions& options);

@@ -26,23 +26,25 @@
 namespace perennial::mapping {
 
 /// FLASER beam spacing: pi / n (beams centred in n equal sectors) or pi / (n - 1) (first and last beam
-/// exactly at -90 and +90 deg). Chosen by measurement on the relations (see the mapping note).
+/// exactly at -90 and +90 deg). Chosen by measurement on the relations: localized on a map built from the
+/// GMapping poses (0.05 m cells, both with the same spacing), intel scores 0.031 +- 0.032 m with pi / n and
+/// 0.036 +- 0.042 m with pi / (n - 1); aces 0.046 against 0.048 m.
 enum class BeamSpacing { kPiOverN, kPiOverNMinus1 };
 
 struct CarmenReadOptions {
-  BeamSpacing spacing = BeamSpacing::kPiOverNMinus1;
-  double max_range_m = 40.0;      ///< readings >= this are dropped (max-range readings: intel 81.83, aces 50)
-  double min_range_m = 0.05;      ///< readings <= this are dropped
+  BeamSpacing spacing = BeamSpacing::kPiOverN;
+  double max_range_m = 40.0;  ///< readings >= this are dropped (max-range readings: intel 81.83, aces 50)
+  double min_range_m = 0.05;  ///< readings <= this are dropped
   /// Laser x in the robot frame [m]; NaN = from `PARAM robot_frontlaser_offset` (0 when absent).
   double laser_offset_m = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct CarmenScan {
-  double stamp = 0.0;        ///< ipc timestamp [s]
-  Pose2 odometry;            ///< raw odometry pose of the robot at the scan (from the message)
-  OccupancyVector scan;      ///< beam endpoints in the robot frame; sensor_origin_car = the laser position
-  std::size_t beams = 0;     ///< readings in the message
-  std::size_t line = 0;      ///< line number in the log
+  double stamp = 0.0;     ///< ipc timestamp [s]
+  Pose2 odometry;         ///< raw odometry pose of the robot at the scan (from the message)
+  OccupancyVector scan;   ///< beam endpoints in the robot frame; sensor_origin_car = the laser position
+  std::size_t beams = 0;  ///< readings in the message
+  std::size_t line = 0;   ///< line number in the log
 };
 
 struct CarmenOdometry {
@@ -59,7 +61,7 @@ struct CarmenReport {
 };
 
 struct CarmenLog {
-  std::vector<CarmenScan> scans;        ///< file order
+  std::vector<CarmenScan> scans;         ///< file order
   std::vector<CarmenOdometry> odometry;  ///< file order
   std::map<std::string, std::string> params;
   double laser_offset_m = 0.0;

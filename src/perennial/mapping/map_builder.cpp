@@ -16,7 +16,15 @@ void MapBuilderOptions::validate() const {
   if (!(odometry_sigma_xy_m > 0.0) || !(odometry_sigma_yaw_rad > 0.0) || odometry_sigma_xy_per_m < 0.0 ||
       odometry_sigma_yaw_per_rad < 0.0)
     throw OptionsError("map builder: odometry sigmas must be > 0 (per-distance terms >= 0)");
-  if (update.delta < 1 || update.delta > 100) throw OptionsError("map builder: update delta must be in 1..100");
+  if (elastic_lag_frames < 1) throw OptionsError("map builder: elastic_lag_frames must be >= 1");
+  if (!(link_sigma_xy_m > 0.0) || !(link_sigma_yaw_rad > 0.0) || link_sigma_xy_per_m < 0.0 ||
+      link_sigma_yaw_per_m < 0.0 || link_sigma_yaw_per_rad < 0.0)
+    throw OptionsError("map builder: link sigmas must be > 0 (per-distance terms >= 0)");
+  if (!(elastic_max_start_sigma_m > 0.0))
+    throw OptionsError("map builder: elastic_max_start_sigma_m must be > 0");
+  smoother.validate();
+  if (update.delta < 1 || update.delta > 100)
+    throw OptionsError("map builder: update delta must be in 1..100");
   scan_to_scan.validate();
   relaxation.validate();
 }
@@ -30,7 +38,8 @@ MapBuilder::MapBuilder(map::TileCache* cache, const MapBuilderOptions& options)
 void MapBuilder::add_frame(const ScanInput& input, const Pose2& pose) {
   Frame f;
   f.scan = input.scan;
-  if (options_.source != PoseSource::kGiven) f.reference = ReferenceFrame::build(input.scan, options_.scan_to_scan);
+  if (options_.source != PoseSource::kGiven)
+    f.reference = ReferenceFrame::build(input.scan, options_.scan_to_scan);
   f.odometry = input.odometry;
   f.pose = pose;
   f.geo = input.geo;
@@ -58,8 +67,11 @@ void MapBuilder::add(const ScanInput& input) {
     ++report_.skipped_no_pose;  // before the filter started (or after it ended)
     return;
   }
+  const bool elastic = options_.source == PoseSource::kMatchedAndRelaxed &&
+                       options_.geopositioning == Geopositioning::kElasticChain;
+  const double start_sigma = elastic ? options_.elastic_max_start_sigma_m : options_.max_start_sigma_m;
   if (buffer_.empty() && options_.source == PoseSource::kMatchedAndRelaxed &&
-      input.position_variance > options_.max_start_sigma_m * options_.max_start_sigma_m) {
+      input.position_variance > start_sigma * start_sigma) {
     ++report_.skipped_no_pose;  // the filter has not converged yet
     return;
   }
@@ -84,9 +96,67 @@ void MapBuilder::add(const ScanInput& input) {
   ++report_.matches;
   if (!m.accepted) ++report_.matches_rejected;
   const Pose2 T_prev_cur = m.accepted ? m.T_prev_cur : delta;
+  ChainLink link{T_prev_cur, {sxy, sxy, syaw}};  // a rejected match: the odometry and its spread
+  if (m.accepted) {
+    const double lxy = options_.link_sigma_xy_m + options_.link_sigma_xy_per_m * dist;
+    const double lyaw = options_.link_sigma_yaw_rad + options_.link_sigma_yaw_per_m * dist +
+                        options_.link_sigma_yaw_per_rad * turn;
+    link.sigma = {lxy, lxy, lyaw};
+  }
   add_frame(input, last.pose.compose(T_prev_cur));
+  buffer_.back().link = link;
   const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);
-  if (new_frames >= options_.buffer_size) close_buffer(false);
+  if (!elastic && new_frames >= options_.buffer_size) close_buffer(false);
+  if (elastic && new_frames >= options_.buffer_size + options_.elastic_lag_frames) close_elastic(false);
+}
+
+void MapBuilder::add_fix(const ChainFix& fix) {
+  if (!fixes_.empty() && fix.stamp < fixes_.back().stamp)
+    throw InputError("map builder: GPS fixes must be handed in time order");
+  fixes_.push_back(fix);
+}
+
+void MapBuilder::close_elastic(bool last) {
+  const std::size_t first = buffer_has_anchor_ ? 1 : 0;
+  if (buffer_.size() <= first) return;
+  std::vector<Pose2> guess;
+  std::vector<double> stamps;
+  std::vector<ChainLink> links;
+  std::vector<std::optional<double>> headings;
+  for (std::size_t i = 0; i < buffer_.size(); ++i) {
+    guess.push_back(buffer_[i].pose);
+    stamps.push_back(buffer_[i].scan.stamp);
+    if (i > 0) links.push_back(buffer_[i].link);
+    headings.push_back(buffer_[i].geo ? std::optional<double>(buffer_[i].geo->yaw) : std::nullopt);
+  }
+  // Fixes older than the held frame cannot move anything any more.
+  const double t0 = stamps.front();
+  std::erase_if(fixes_, [t0](const ChainFix& f) { return f.stamp < t0 - 1.0; });
+  const ChainSmootherResult r = smooth_chain(guess, stamps, links, headings, fixes_, options_.lever_arm_car,
+                                             buffer_has_anchor_, options_.smoother);
+  for (std::size_t i = first; i < buffer_.size(); ++i) buffer_[i].pose = r.poses[i];
+  // Frames that leave the window: projected now, the newest of them held as the next window's first.
+  const std::size_t keep = last ? 0 : std::min(options_.elastic_lag_frames, buffer_.size() - first);
+  const std::size_t end = buffer_.size() - keep;  // frames [first, end) are final
+  for (std::size_t i = first; i < end; ++i) {
+    const Pose2 before = frame_poses_[buffer_[i].output_index].pose;  // the chain guess when it arrived
+    const double moved = std::hypot(buffer_[i].pose.x - before.x, buffer_[i].pose.y - before.y);
+    report_.max_correction_m = std::max(report_.max_correction_m, moved);
+    report_.max_correction_rad =
+        std::max(report_.max_correction_rad, std::abs(normalize_angle(buffer_[i].pose.yaw - before.yaw)));
+    correction_sum_ += moved;
+    ++relaxed_frames_;
+    frame_poses_[buffer_[i].output_index].pose = buffer_[i].pose;
+    project(buffer_[i]);
+  }
+  ++report_.buffers;
+  residual_sum_ += r.rms_fix_residual_m;
+  if (!last && end > 0) {
+    buffer_.erase(buffer_.begin(), buffer_.begin() + static_cast<std::ptrdiff_t>(end - 1));
+    buffer_has_anchor_ = true;
+  }
+  if (relaxed_frames_ > 0) report_.mean_correction_m = correction_sum_ / static_cast<double>(relaxed_frames_);
+  report_.mean_rms_residual_m = residual_sum_ / static_cast<double>(report_.buffers);
 }
 
 void MapBuilder::close_buffer(bool last) {
@@ -142,7 +212,11 @@ void MapBuilder::project(const Frame& f) {
 }
 
 void MapBuilder::finish() {
-  if (options_.source != PoseSource::kGiven) close_buffer(true);
+  if (options_.source == PoseSource::kMatchedAndRelaxed &&
+      options_.geopositioning == Geopositioning::kElasticChain)
+    close_elastic(true);
+  else if (options_.source != PoseSource::kGiven)
+    close_buffer(true);
   buffer_.clear();
   buffer_has_anchor_ = false;
   if (cache_ != nullptr && options_.project) cache_->flush();

@@ -30,6 +30,7 @@
 #include "perennial/filter/timed_pose.hpp"
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/tile_cache.hpp"
+#include "perennial/mapping/chain_smoother.hpp"
 #include "perennial/mapping/relaxation.hpp"
 #include "perennial/mapping/scan_to_scan.hpp"
 
@@ -41,9 +42,17 @@ enum class PoseSource : std::uint8_t {
   kGiven,              ///< the poses given with each scan (no matching)
 };
 
+/// How kMatchedAndRelaxed places the chain on the GPS (see chain_smoother.hpp for why the default is not the
+/// paper's rigid buffers).
+enum class Geopositioning : std::uint8_t {
+  kRigidBuffers,  ///< the paper: each buffer rigid, relaxed onto the filter path (relaxation.hpp)
+  kElasticChain,  ///< links as springs of the match's precision, RTK fixes as springs (chain_smoother.hpp)
+};
+
 struct MapBuilderOptions {
   PoseSource source = PoseSource::kMatchedAndRelaxed;
-  std::size_t buffer_size = 20;   ///< frames per buffer (paper: up to 20)
+  Geopositioning geopositioning = Geopositioning::kElasticChain;
+  std::size_t buffer_size = 20;  ///< frames per buffer (paper: up to 20)
   /// A scan becomes a frame only once the car moved this far or turned this much from the last frame;
   /// the scans in between get the last frame's pose moved by the odometry (0: every scan is a frame).
   double min_frame_distance_m = 0.0;
@@ -61,7 +70,22 @@ struct MapBuilderOptions {
   /// The chain starts at the first scan whose filter position sigma is below this (the filter converges
   /// after its initialisation from two fixes) [m].
   double max_start_sigma_m = 0.05;
-  bool project = true;             ///< false: poses only, no tile writes (evaluation runs)
+  /// kElasticChain: frames stay movable this many frames after they arrive (fixed lag, so that each is
+  /// placed with the fixes of the next seconds too); older frames are projected and then held fixed.
+  std::size_t elastic_lag_frames = 300;
+  /// kElasticChain: precision of a matched link (sigma = a + b * distance (+ c * turn)); measured on
+  /// simulated day 1 against the truth: per 0.46 m step 2.8 mm along, 0.9 mm across, 0.06 mrad.
+  double link_sigma_xy_m = 0.001;
+  double link_sigma_xy_per_m = 0.004;
+  double link_sigma_yaw_rad = 2e-5;
+  double link_sigma_yaw_per_m = 1e-4;
+  double link_sigma_yaw_per_rad = 0.01;
+  /// kElasticChain: the chain starts at the first scan whose filter position sigma is below this [m] (the
+  /// fixes place the chain; the filter pose is only the first guess).
+  double elastic_max_start_sigma_m = 1.0;
+  Vec2 lever_arm_car{};  ///< GPS antenna in the car frame (x forward, y left) [m]
+  ChainSmootherOptions smoother;
+  bool project = true;  ///< false: poses only, no tile writes (evaluation runs)
   ScanToScanOptions scan_to_scan;
   RelaxationOptions relaxation;
   map::MapUpdateOptions update{6, false};  ///< eq. 2 with delta 6; building ignores any mask
@@ -71,25 +95,25 @@ struct MapBuilderOptions {
 
 /// One scan handed to the builder.
 struct ScanInput {
-  OccupancyVector scan;           ///< car frame, stamped
-  Pose2 odometry;                 ///< T_odom_car at scan.stamp (any fixed odometry frame)
-  std::optional<Pose2> geo;       ///< filter (odometry+RTK) pose in the map frame at scan.stamp
-  double position_variance = 0.0; ///< sigma^2_g of geo [m^2]
-  std::optional<Pose2> given;     ///< the pose to use with PoseSource::kGiven (scans without one are skipped)
+  OccupancyVector scan;            ///< car frame, stamped
+  Pose2 odometry;                  ///< T_odom_car at scan.stamp (any fixed odometry frame)
+  std::optional<Pose2> geo;        ///< filter (odometry+RTK) pose in the map frame at scan.stamp
+  double position_variance = 0.0;  ///< sigma^2_g of geo [m^2]
+  std::optional<Pose2> given;  ///< the pose to use with PoseSource::kGiven (scans without one are skipped)
 };
 
 struct MapBuilderReport {
   std::size_t scans = 0;
   std::size_t frames = 0;
-  std::size_t skipped_no_pose = 0;     ///< scans without a geo pose (kMatchedAndRelaxed) or given pose (kGiven)
-  std::size_t between_frames = 0;      ///< scans that did not move enough to become a frame
+  std::size_t skipped_no_pose = 0;  ///< scans without a geo pose (kMatchedAndRelaxed) or given pose (kGiven)
+  std::size_t between_frames = 0;   ///< scans that did not move enough to become a frame
   std::size_t matches = 0;
-  std::size_t matches_rejected = 0;    ///< odometry used for that link of the chain
+  std::size_t matches_rejected = 0;  ///< odometry used for that link of the chain
   std::size_t buffers = 0;
-  double max_correction_m = 0.0;       ///< largest relaxation translation of a buffer's new frames [m]
+  double max_correction_m = 0.0;  ///< largest relaxation translation of a buffer's new frames [m]
   double mean_correction_m = 0.0;
   double max_correction_rad = 0.0;
-  double mean_rms_residual_m = 0.0;    ///< mean over buffers of the relaxation's weighted RMS residual
+  double mean_rms_residual_m = 0.0;  ///< mean over buffers of the relaxation's weighted RMS residual
   std::size_t cells_changed = 0;
 };
 
@@ -99,6 +123,10 @@ class MapBuilder {
   MapBuilder(map::TileCache* cache, const MapBuilderOptions& options);
 
   void add(const ScanInput& input);
+  /// kElasticChain: a GPS fix (antenna position in the map frame); hand them in time order, each before
+  /// the scans that follow it (fixes handed in later than the frames around them still count while those
+  /// frames are movable).
+  void add_fix(const ChainFix& fix);
   /// Relaxes and projects the last, partial buffer. Call once at the end.
   void finish();
 
@@ -118,6 +146,7 @@ class MapBuilder {
     std::optional<Pose2> geo;
     double variance = 0.0;
     std::size_t output_index = 0;  ///< into frame_poses_
+    ChainLink link;                ///< from the previous frame (kElasticChain)
   };
   struct Between {  ///< a scan that is not a frame
     double stamp;
@@ -126,6 +155,7 @@ class MapBuilder {
   };
   void add_frame(const ScanInput& input, const Pose2& pose);
   void close_buffer(bool last);
+  void close_elastic(bool last);
   void project(const Frame& f);
 
   map::TileCache* cache_;
@@ -134,6 +164,7 @@ class MapBuilder {
   std::mt19937_64 rng_;
   std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed
   bool buffer_has_anchor_ = false;
+  std::vector<ChainFix> fixes_;
   std::vector<filter::TimedPose> frame_poses_;
   std::vector<Between> between_;
   std::vector<std::int64_t> order_;  ///< per scan: >= 0 frame index, < 0: -(between index) - 1

@@ -1,6 +1,7 @@
 #include "perennial/matching/subcell_refiner.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace perennial::matching {
@@ -82,9 +83,19 @@ SubcellRefinement refine_subcell(const map::SubMap& map, std::span<const Point2f
   r.cost = weight_sum > 0.0 ? cost / weight_sum : 0.0;
   // Covariance: residual variance times the inverse information, with the points counted as
   // `effective_points` independent ones (the sum over all points would claim micrometres).
-  if (weight_sum > 0.0 && H.determinant() > 1e-12) {
-    const double sigma2 = std::max(r.cost, 1e-4);
-    r.covariance = H.inverse() * sigma2 * (weight_sum / std::max(options.effective_points, 1.0));
+  // The inverse is taken through the eigen-decomposition with a relative floor: a determinant test is not
+  // scale-free (at 0.05 m cells a scan along one wall passes it and the plain inverse is not positive
+  // definite), and a direction the map does not constrain must come out uncertain, not negative.
+  if (weight_sum > 0.0) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (H + H.transpose()));
+    const Eigen::Vector3d l = es.eigenvalues();
+    if (l.maxCoeff() > 0.0) {
+      const double floor = 1e-9 * l.maxCoeff();
+      const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor), 1.0 / std::max(l(2), floor));
+      const double sigma2 = std::max(r.cost, 1e-4);
+      r.covariance = es.eigenvectors() * inv_l.asDiagonal() * es.eigenvectors().transpose() * sigma2 *
+                     (weight_sum / std::max(options.effective_points, 1.0));
+    }
   }
   return r;
 }

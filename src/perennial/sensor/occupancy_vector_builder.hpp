@@ -9,20 +9,22 @@
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/core/pose2.hpp"
 #include "perennial/sensor/velodyne/lidar_point.hpp"
+#include "perennial/sensor/velodyne/vlp16_calibration.hpp"
+#include "perennial/sensor/velodyne/vlp16_decoder.hpp"
 
 namespace perennial::sensor {
 
 /// Which instant of the sweep the output is expressed at (OccupancyVector::stamp).
 enum class SweepReference : std::uint8_t {
-  kLastPoint,   ///< the newest point: no extrapolation is needed when the sweep has just arrived
+  kLastPoint,  ///< the newest point: no extrapolation is needed when the sweep has just arrived
   kFirstPoint,
-  kMiddle,      ///< halfway between first and last point: the smallest average correction
+  kMiddle,  ///< halfway between first and last point: the smallest average correction
 };
 
 struct OccupancyVectorOptions {
-  double min_height_m = 0.5;   ///< car-frame z (origin on the ground): drops the ground, kerbs and low clutter
-  double max_height_m = 1.7;   ///< drops canopies and roofs that a car passes under
-  double min_range_m = 1.0;    ///< sensor range: drops returns from the car itself
+  double min_height_m = 0.5;  ///< car-frame z (origin on the ground): drops the ground, kerbs and low clutter
+  double max_height_m = 1.7;  ///< drops canopies and roofs that a car passes under
+  double min_range_m = 1.0;   ///< sensor range: drops returns from the car itself
   double max_range_m = 100.0;  ///< far returns are sparse and blurred by the beam width
   SweepReference reference = SweepReference::kLastPoint;
   /// The car's own body in the car frame (x from min to max, |y| up to half width): returns from the
@@ -32,6 +34,17 @@ struct OccupancyVectorOptions {
   double ego_half_width_m = 0.0;
   bool motion_compensation = true;  ///< false: every point is taken as seen at the reference instant
 };
+
+/// Per laser and azimuth sector, the distances at which a return can pass the options' range and height
+/// band (with margin_m to spare) and fall outside the car's body box, for Vlp16DecoderOptions::laser_windows:
+/// the decoder then makes points of those returns only and build() gives the same occupancy vector from
+/// far fewer points (the body box makes the windows depend on the azimuth; without one, `sectors` may be 1).
+/// The bounds hold for the mount T_car_lidar (its tilt included) on a level car, so they are only for builds
+/// without roll_pitch_at, whose levelling could tilt other returns into the band.
+LaserRangeWindows band_range_windows(const Vlp16Calibration& calibration,
+                                     const OccupancyVectorOptions& options,
+                                     const Eigen::Isometry3d& T_car_lidar, double margin_m = 0.05,
+                                     int sectors = 720);
 
 /// The car's planar pose in the odometry frame at a time, T_odom_car(t).
 using PlanarPoseAt = std::function<Pose2(double t)>;

@@ -32,6 +32,12 @@ struct LidarRevolution {
   /// True when the sweep began and ended at the cut angle with no packet gap inside it (the first and
   /// last sweeps of a recording are usually partial).
   bool complete = false;
+  /// Returns the decoder saw in the sweep, also those its laser windows kept from becoming points
+  /// (Vlp16DecoderOptions::laser_windows), and the times of the earliest and the latest [s]. 0 for a
+  /// revolution made by hand: then `points` alone describe the sweep.
+  std::size_t returns = 0;
+  double first_return_time = 0.0;
+  double last_return_time = 0.0;
 };
 
 }  // namespace perennial::sensor

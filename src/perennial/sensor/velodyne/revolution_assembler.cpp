@@ -1,5 +1,6 @@
 #include "perennial/sensor/velodyne/revolution_assembler.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -7,11 +8,14 @@
 
 namespace perennial::sensor {
 
-RevolutionAssembler::RevolutionAssembler(double cut_angle_deg) : cut_rad_(cut_angle_deg * std::numbers::pi / 180.0) {
-  if (!(cut_angle_deg >= 0.0 && cut_angle_deg < 360.0)) throw OptionsError("revolution cut angle must be in [0, 360) deg");
+RevolutionAssembler::RevolutionAssembler(double cut_angle_deg)
+    : cut_rad_(cut_angle_deg * std::numbers::pi / 180.0) {
+  if (!(cut_angle_deg >= 0.0 && cut_angle_deg < 360.0))
+    throw OptionsError("revolution cut angle must be in [0, 360) deg");
 }
 
-void RevolutionAssembler::add(const std::vector<LidarPoint>& points, const std::vector<SequenceStart>& sequences,
+void RevolutionAssembler::add(const std::vector<LidarPoint>& points,
+                              const std::vector<SequenceStart>& sequences,
                               std::vector<LidarRevolution>& done) {
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   // Points are copied in one range per sweep piece (not per sequence): a packet holds 24 sequences and
@@ -23,12 +27,23 @@ void RevolutionAssembler::add(const std::vector<LidarPoint>& points, const std::
     if (rel >= kTwoPi || rel < 0.0) rel = std::fmod(rel + kTwoPi, kTwoPi);
     // A wrap is a jump back by most of a turn; small backward jitter is not a new sweep.
     if (has_sequence_ && rel < previous_rel_ - std::numbers::pi) {
-      current_.points.insert(current_.points.end(), points.begin() + piece_begin, points.begin() + sequences[s].first_point);
+      current_.points.insert(current_.points.end(), points.begin() + piece_begin,
+                             points.begin() + sequences[s].first_point);
       piece_begin = sequences[s].first_point;
       close(true, done);
     }
     if (!has_sequence_) current_.start_time = sequences[s].time;
     current_.end_time = sequences[s].time;
+    if (const SequenceStart& q = sequences[s]; q.returns > 0) {
+      if (current_.returns == 0) {
+        current_.first_return_time = q.first_return_time;
+        current_.last_return_time = q.last_return_time;
+      } else {  // min and max, not first and last: packets a little out of order still give the extent
+        current_.first_return_time = std::min(current_.first_return_time, q.first_return_time);
+        current_.last_return_time = std::max(current_.last_return_time, q.last_return_time);
+      }
+      current_.returns += q.returns;
+    }
     has_sequence_ = true;
     previous_rel_ = rel;
   }

@@ -2,8 +2,11 @@
 // Decodes VLP-16 data packets (1206-byte payloads) into points with per-firing time, following the
 // VLP-16 User Manual (rev. E) sections 9.3 (packet format), 9.5 (firing timing) and 9.6 (azimuth
 // interpolation) and the ROS velodyne_pointcloud geometry for per-laser offsets.
+#include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "perennial/sensor/velodyne/lidar_point.hpp"
@@ -17,15 +20,36 @@ namespace perennial::sensor {
 /// mode cannot give it and is reported as kReturnModeMismatch).
 enum class ReturnSelection : std::uint8_t { kAll, kStrongest, kLast, kDual };
 
+/// Distances [m] of one laser that become points; min_m > max_m: none (a beam that never reaches what the
+/// consumer keeps, e.g. one pointing above the occupancy vector's height band).
+struct LaserRangeWindow {
+  double min_m = 0.0;
+  double max_m = 1e9;
+};
+
+/// A window per laser and azimuth sector: the corrected firing azimuth (LidarPoint::azimuth, [0, 2 pi)) is
+/// cut into `sectors` equal parts; windows[laser * sectors + sector].
+struct LaserRangeWindows {
+  int sectors = 1;
+  std::vector<LaserRangeWindow> windows = std::vector<LaserRangeWindow>(16);
+};
+
 struct Vlp16DecoderOptions {
   Vlp16Calibration calibration = Vlp16Calibration::factory_default();
   ReturnSelection returns = ReturnSelection::kAll;
-  double min_range_m = 0.3;    ///< shorter returns are dropped (noise in the sensor's window); nebula's default
+  double min_range_m = 0.3;  ///< shorter returns are dropped (noise in the sensor's window); nebula's default
   double max_range_m = 130.0;  ///< the VLP-16's rated range; farther returns are dropped
   /// Field of view kept, on the firing azimuth [deg]: points outside [min, max] are dropped; min > max
   /// keeps the wrap-around sector (e.g. 270..90 = the front half). Masks the car body behind the sensor.
   double azimuth_min_deg = 0.0;
   double azimuth_max_deg = 360.0;
+  /// Per laser id and azimuth sector, a distance window on top of [min_range_m, max_range_m], checked on
+  /// the raw distance before any geometry: a consumer that keeps only part of the scene (the occupancy
+  /// vector's height band outside the car's body, see band_range_windows() in occupancy_vector_builder.hpp)
+  /// skips the trigonometry, the copy and the storage of every other return. Returns outside it still count
+  /// in the sweep's extent (LidarRevolution::returns and the first and last return times), so the sweep's
+  /// timing is unchanged.
+  std::optional<LaserRangeWindows> laser_windows;
 };
 
 enum class PacketStatus : std::uint8_t {
@@ -43,6 +67,11 @@ struct SequenceStart {
   std::uint32_t first_point = 0;  ///< index into the point vector
   float azimuth_rad = 0.0f;       ///< azimuth of the sequence's first firing, [0, 2 pi)
   double time = 0.0;              ///< absolute time of the sequence's first firing [s]
+  /// Returns of the sequence inside the range limits and the field of view, with or without a point (the
+  /// laser windows drop points, not returns), and the times of the first and the last of them [s].
+  std::uint32_t returns = 0;
+  double first_return_time = 0.0;
+  double last_return_time = 0.0;
 };
 
 class Vlp16Decoder {
@@ -68,18 +97,30 @@ class Vlp16Decoder {
     double cos_el, sin_el, rot_rad, dist_m, vert_offset_m, horiz_offset_m;
     std::uint8_t ring;
     float elevation_rad;
+    // Raw distances (counts) that are returns -- inside the range limits -- and those that become
+    // points -- inside the laser's window too -- as [first, first + span] (first = UINT32_MAX: none).
+    std::uint32_t return_first, return_span, point_first, point_span;  // point_*: all sectors together
+  };
+  struct RawWindow {
+    std::uint32_t first, span;
   };
   /// A firing's corrected azimuth with its cosine and sine (computed once for both returns).
   struct Azimuth {
     double rad, cos, sin;
   };
-  void emit(const std::uint8_t* channel, const Laser& laser, std::uint8_t laser_id, const Azimuth& azimuth,
-            double time, ReturnType type, std::vector<LidarPoint>& points) const;
+  void emit(const std::uint8_t* channel, double distance, const Laser& laser, std::uint8_t laser_id,
+            const Azimuth& azimuth, double time, ReturnType type, std::vector<LidarPoint>& points) const;
+  /// The raw counts r >= 1 whose distance r * resolution + correction lies in [min_m, max_m].
+  [[nodiscard]] std::pair<std::uint32_t, std::uint32_t> raw_interval(double min_m, double max_m,
+                                                                     double correction_m) const;
 
   [[nodiscard]] bool in_view(double azimuth_rad) const;
 
   Vlp16DecoderOptions options_;
   std::array<Laser, 16> lasers_{};
+  int sectors_ = 0;  // of the laser windows; 0: none (one window per laser, in Laser)
+  double sector_per_rad_ = 0.0;
+  std::vector<RawWindow> sector_windows_;  // [laser * sectors_ + sector]
   double view_min_rad_ = 0.0, view_max_rad_ = 0.0;
   bool full_view_ = true;
 };

@@ -18,19 +18,25 @@ double vlp16_packet_time(std::uint32_t us_past_hour, double record_time_s) {
 }
 
 Vlp16PcapReader::Vlp16PcapReader(const std::filesystem::path& file, const Vlp16PcapOptions& options)
-    : file_(file), options_(options), udp_(file), decoder_(options.decoder), assembler_(options.cut_angle_deg) {
+    : file_(file),
+      options_(options),
+      udp_(file),
+      decoder_(options.decoder),
+      assembler_(options.cut_angle_deg) {
   if (!(options.max_gap_s > 0.0)) throw OptionsError("Vlp16PcapOptions::max_gap_s must be positive");
   points_.reserve(800);
   sequences_.reserve(vlp16::kSequencesPerPacket);
 }
 
-void Vlp16PcapReader::skip(std::size_t& counter, unsigned kind, const std::string& what, const UdpDatagram& d) {
+void Vlp16PcapReader::skip(std::size_t& counter, unsigned kind, const std::string& what,
+                           const UdpDatagram& d) {
   if (options_.strict) throw InputError(fmt::format("{}: packet {}: {}", file_.string(), d.record, what));
   ++counter;
   const unsigned bit = 1u << kind;  // one log line per kind
   if ((warned_ & bit) == 0) {
     warned_ |= bit;
-    spdlog::warn("{}: packet {}: {}; skipping such packets (counted in the summary)", file_.string(), d.record, what);
+    spdlog::warn("{}: packet {}: {}; skipping such packets (counted in the summary)", file_.string(),
+                 d.record, what);
   }
 }
 
@@ -38,8 +44,10 @@ double Vlp16PcapReader::packet_time(std::uint32_t us_past_hour, double record_ti
   if (options_.time_source == TimeSource::kSensor) {
     const double t = vlp16_packet_time(us_past_hour, record_time_s);
     if (!previous_time_ && std::abs(t - record_time_s) > options_.clock_warning_s)
-      spdlog::warn("{}: the sensor clock is {:.3f} s off the recorder's (not GPS-synchronized?); "
-                   "TimeSource::kRecorder aligns it", file_.string(), t - record_time_s);
+      spdlog::warn(
+          "{}: the sensor clock is {:.3f} s off the recorder's (not GPS-synchronized?); "
+          "TimeSource::kRecorder aligns it",
+          file_.string(), t - record_time_s);
     return t;
   }
   // Unwrap the hourly counter: a drop of more than half an hour is the next hour.
@@ -66,17 +74,21 @@ bool Vlp16PcapReader::read_packet() {
     }
     const PacketStatus status = decoder_.check(d->payload);
     switch (status) {
-      case PacketStatus::kOk: break;
+      case PacketStatus::kOk:
+        break;
       case PacketStatus::kWrongSize:
         skip(stats_.wrong_size, 0, "payload is not 1206 bytes (not a VLP-16 data packet)", *d);
         continue;
       case PacketStatus::kOtherModel: {
-        skip(stats_.other_model, 1, fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", d->payload[vlp16::kFactoryOffset]), *d);
+        skip(stats_.other_model, 1,
+             fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", d->payload[vlp16::kFactoryOffset]),
+             *d);
         continue;
       }
       case PacketStatus::kReturnModeMismatch:
-        throw InputError(fmt::format("{}: packet {}: recorded in return mode 0x{:02x}, which cannot give the requested returns",
-                                     file_.string(), d->record, d->payload[vlp16::kReturnModeOffset]));
+        throw InputError(fmt::format(
+            "{}: packet {}: recorded in return mode 0x{:02x}, which cannot give the requested returns",
+            file_.string(), d->record, d->payload[vlp16::kReturnModeOffset]));
       default:
         skip(stats_.malformed, 2, describe(status), *d);
         continue;
@@ -95,7 +107,8 @@ bool Vlp16PcapReader::read_packet() {
       }
       if (dt > options_.max_gap_s) {
         ++stats_.gaps;
-        spdlog::warn("{}: packet {}: {:.6f} s gap in the data; the sweep in progress is incomplete", file_.string(), d->record, dt);
+        spdlog::warn("{}: packet {}: {:.6f} s gap in the data; the sweep in progress is incomplete",
+                     file_.string(), d->record, dt);
         assembler_.interrupt(ready_);
       }
     }
@@ -105,6 +118,7 @@ bool Vlp16PcapReader::read_packet() {
     decoder_.decode(d->payload, t, points_, &sequences_);
     ++stats_.data_packets;
     stats_.points += points_.size();
+    for (const SequenceStart& q : sequences_) stats_.returns += q.returns;
     assembler_.add(points_, sequences_, ready_);
     return true;
   }
@@ -124,8 +138,8 @@ std::optional<LidarRevolution> Vlp16PcapReader::next() {
   return std::move(ready_[ready_next_++]);
 }
 
-std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file, const Vlp16PcapOptions& options,
-                                             Vlp16PcapStats* stats) {
+std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file,
+                                             const Vlp16PcapOptions& options, Vlp16PcapStats* stats) {
   Vlp16PcapReader reader(file, options);
   std::vector<LidarRevolution> out;
   while (auto rev = reader.next()) out.push_back(std::move(*rev));

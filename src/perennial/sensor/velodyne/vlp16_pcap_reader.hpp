@@ -27,8 +27,9 @@ enum class TimeSource : std::uint8_t {
 
 struct Vlp16PcapOptions {
   Vlp16DecoderOptions decoder{};
-  double cut_angle_deg = 0.0;      ///< sweeps start where the firing azimuth crosses this, [0, 360)
-  std::uint16_t data_port = 2368;  ///< UDP destination port of data packets; others (e.g. 8308 position) are skipped
+  double cut_angle_deg = 0.0;  ///< sweeps start where the firing azimuth crosses this, [0, 360)
+  std::uint16_t data_port =
+      2368;  ///< UDP destination port of data packets; others (e.g. 8308 position) are skipped
   /// Packet-to-packet time jump above which packets count as lost: the sweep in progress ends incomplete.
   /// A packet spans 1.33 ms (0.66 ms dual), so 5 ms means about 3 lost packets or more.
   double max_gap_s = 0.005;
@@ -37,20 +38,22 @@ struct Vlp16PcapOptions {
   /// true: the first such packet throws perennial::InputError with the file and packet number.
   bool strict = false;
   TimeSource time_source = TimeSource::kSensor;
-  /// kSensor only: a warning is logged when the first packet's time is farther than this from its record time.
+  /// kSensor only: a warning is logged when the first packet's time is farther than this from its record
+  /// time.
   double clock_warning_s = 1.0;
 };
 
 struct Vlp16PcapStats {
-  std::size_t records = 0;          ///< pcap records read
-  std::size_t data_packets = 0;     ///< VLP-16 data packets decoded
-  std::size_t non_udp = 0;          ///< records that are not IPv4/UDP
-  std::size_t other_port = 0;       ///< UDP datagrams not for the data port (position packets, ...)
+  std::size_t records = 0;       ///< pcap records read
+  std::size_t data_packets = 0;  ///< VLP-16 data packets decoded
+  std::size_t non_udp = 0;       ///< records that are not IPv4/UDP
+  std::size_t other_port = 0;    ///< UDP datagrams not for the data port (position packets, ...)
   std::size_t wrong_size = 0;
   std::size_t other_model = 0;
-  std::size_t malformed = 0;        ///< bad block flag, unknown return mode, timestamp past the hour
-  std::size_t time_backwards = 0;   ///< packets older than (or as old as) the previous one
-  std::size_t gaps = 0;             ///< jumps over max_gap_s
+  std::size_t malformed = 0;       ///< bad block flag, unknown return mode, timestamp past the hour
+  std::size_t time_backwards = 0;  ///< packets older than (or as old as) the previous one
+  std::size_t gaps = 0;            ///< jumps over max_gap_s
+  std::size_t returns = 0;  ///< in range and in view (points made of them: `points`, see laser_windows)
   std::size_t points = 0;
   std::size_t revolutions = 0;
   /// Data-port packets that were not decoded.
@@ -96,7 +99,8 @@ class Vlp16PcapReader {
 };
 
 /// Reads a whole recording into memory (small files, tests); `stats` receives the counters when given.
-std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file, const Vlp16PcapOptions& options = {},
+std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file,
+                                             const Vlp16PcapOptions& options = {},
                                              Vlp16PcapStats* stats = nullptr);
 
 }  // namespace perennial::sensor

@@ -1,0 +1,69 @@
+#pragma once
+// A CARMEN 2D laser log (the Freiburg benchmark logs) as the inputs of a drive: each laser scan an
+// occupancy vector (its beam end points, robot frame), the raw odometry between consecutive scans the
+// prediction. No GPS and no truth: the drive needs --initial-pose, and the benchmark's relations are the
+// metric (evaluate relations on trajectory.tum).
+//
+// Time. The drive runs in file order: that is the order the robot moved (on intel the path through the
+// scans in file order is 508 m, through the same scans sorted by stamp 661 m). Intel has 631 scans
+// stamped earlier than the scan before them; the stamps stay the scans' identity (the relations and the
+// GMapping poses key on them), so the drive runs on a separate monotonic clock: the longest strictly
+// increasing run of stamps (in file order) is kept as is and every other scan gets a time interpolated
+// between its kept neighbours. The trajectory is then written with the log's own stamps, sorted by stamp
+// (TUM readers and the relations lookup need time order; every scan keeps its own pose, so a relation
+// on a late-stamped scan finds exactly that scan's pose).
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "perennial/evaluation/statistics.hpp"
+#include "perennial/filter/trajectory.hpp"
+#include "perennial/localization/day_inputs.hpp"
+#include "perennial/localization/drive.hpp"
+#include "perennial/localization/localizer_options.hpp"
+#include "perennial/mapping/carmen_log.hpp"
+
+namespace perennial::localization {
+
+struct CarmenInputs {
+  DayInputs day;                   ///< scans and odometry on the drive clock; truth and RTK absent
+  std::vector<double> log_stamps;  ///< the log's own stamp of day.scans[i] (ipc timestamp)
+  std::size_t stamps_retimed = 0;  ///< scans whose drive time is not their stamp (out of order in the log)
+  bool odometry_from_odom_messages = false;  ///< the laser messages carry no pose: ODOM interpolated
+  mapping::CarmenReport report;
+};
+
+/// Reads a log and makes the drive inputs (InputError naming the file on bad input).
+CarmenInputs load_carmen_inputs(const std::filesystem::path& log_file, const LocalizerOptions& options,
+                                const mapping::CarmenReadOptions& read = {});
+/// The same from a log already read (tests use an excerpt). `name` is the drive's name.
+CarmenInputs carmen_inputs_from_log(const mapping::CarmenLog& log, const std::filesystem::path& source,
+                                    const LocalizerOptions& options);
+
+/// The drive-clock time of the scan stamped `log_stamp` (the first scan in file order within 1 ms of it,
+/// else the first scan stamped after it). Throws InputError when no scan is at or after it.
+double drive_time_of(const CarmenInputs& inputs, double log_stamp);
+
+/// Puts the log's own stamps back on the records (drive clock -> ipc stamp) and sorts them by stamp
+/// (stable), so that trajectory.tum is time-ordered and keyed like the relations.
+void restore_log_stamps(const CarmenInputs& inputs, DriveResult& result);
+
+/// Localizer options for an indoor 2D laser on `base`: every scan matched (a scan every 0.1-0.5 s, 5-20 cm
+/// apart), no map update, points up to 20 m, the robots' odometry noise, no integrity monitor (it needs a
+/// mask or GPS), a gate that never yields (carmen_inputs.cpp says why, with the measurements).
+LocalizerOptions carmen_localizer_options(LocalizerOptions base = {});
+
+/// The localized poses against reference poses of some scans (GMapping's, in the map's frame), at the
+/// exact stamps: how far the estimate is from where the map was built, and whether it ever diverged.
+struct ReferenceComparison {
+  std::size_t compared = 0;
+  evaluation::Summary position_m;
+  evaluation::Summary yaw_deg;
+  std::size_t over_divergence = 0;  ///< compared poses farther than divergence_m
+};
+ReferenceComparison compare_with_reference(const std::vector<ScanRecord>& records,
+                                           const filter::Trajectory& reference, double divergence_m,
+                                           double tolerance_s = 1e-3);
+
+}  // namespace perennial::localization

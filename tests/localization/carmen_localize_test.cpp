@@ -1,0 +1,180 @@
+// Localization on CARMEN logs: the drive inputs of a log (drive clock, odometry steps, stamps put back),
+// the CLI's missing-initial-pose error, and an excerpt of a real Freiburg log localized on a map built from
+// its GMapping poses, measured by the benchmark's relations.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "../cli/run_cli.hpp"
+#include "perennial/core/error.hpp"
+#include "perennial/evaluation/relations.hpp"
+#include "perennial/filter/trajectory.hpp"
+#include "perennial/localization/carmen_inputs.hpp"
+#include "perennial/mapping/build_map.hpp"
+#include "perennial/mapping/carmen_log.hpp"
+
+namespace perennial::localization {
+namespace {
+
+const std::filesystem::path kCarmen = std::filesystem::path(PERENNIAL_SHARED_DATA_DIR) / "carmen";
+
+std::string flaser(double x, double y, double yaw, double stamp) {
+  return fmt::format("FLASER 3 1.0 2.0 3.0 {0} {1} {2} {0} {1} {2} {3} nohost 0\n", x, y, yaw, stamp);
+}
+
+TEST(CarmenInputsTest, DriveClockFollowsFileOrderAndKeepsLogStamps) {
+  // The fourth scan is stamped late (as 631 of intel's): it stays in file order, on an interpolated clock.
+  std::istringstream text(flaser(0, 0, 0, 10.0) + flaser(0.1, 0, 0, 10.2) + flaser(0.2, 0, 0, 10.4) +
+                          flaser(0.3, 0, 0, 11.5) + flaser(0.4, 0, 0, 10.8) + flaser(0.5, 0, 0, 11.0));
+  const mapping::CarmenLog log = mapping::read_carmen_log(text, "late.clf");
+  const CarmenInputs in = carmen_inputs_from_log(log, "late.clf", carmen_localizer_options());
+  ASSERT_EQ(in.day.scans.size(), 6u);
+  EXPECT_EQ(in.stamps_retimed, 1u);
+  EXPECT_EQ(in.day.name, "late");
+  EXPECT_EQ(in.day.truth_source, "none");
+  EXPECT_FALSE(in.day.rtk.has_value());
+  for (std::size_t i = 1; i < in.day.scans.size(); ++i)
+    EXPECT_GT(in.day.scans[i].stamp, in.day.scans[i - 1].stamp);
+  EXPECT_DOUBLE_EQ(in.day.scans[2].stamp, 10.4);
+  EXPECT_NEAR(in.day.scans[3].stamp, 10.6, 1e-9);  // between its kept neighbours 10.4 and 10.8
+  EXPECT_DOUBLE_EQ(in.log_stamps[3], 11.5);
+  EXPECT_DOUBLE_EQ(drive_time_of(in, 11.5), in.day.scans[3].stamp);
+  EXPECT_DOUBLE_EQ(drive_time_of(in, 10.3), 10.4);  // no scan there: the next one
+  EXPECT_THROW((void)drive_time_of(in, 20.0), InputError);
+
+  // Records on the drive clock get the log's stamps back, sorted by them.
+  DriveResult r;
+  for (std::size_t i = 0; i < in.day.scans.size(); ++i) {
+    ScanRecord rec;
+    rec.stamp = in.day.scans[i].stamp;
+    rec.estimate = {static_cast<double>(i), 0.0, 0.0};
+    r.records.push_back(rec);
+  }
+  restore_log_stamps(in, r);
+  ASSERT_EQ(r.records.size(), 6u);
+  EXPECT_DOUBLE_EQ(r.records.back().stamp, 11.5);
+  EXPECT_DOUBLE_EQ(r.records.back().estimate.x, 3.0);  // the late scan keeps its own pose
+  for (std::size_t i = 1; i < r.records.size(); ++i) EXPECT_GT(r.records[i].stamp, r.records[i - 1].stamp);
+}
+
+TEST(CarmenInputsTest, OdometryStepsReproduceTheLoggedPoses) {
+  // Arcs (a differential drive has no side slip), a turn on the spot and a reverse: the steps composed with
+  // the filter's midpoint model must land on each logged odometry pose.
+  const std::vector<std::pair<double, double>> moves = {{0.2, 0.1}, {0.0, 0.7}, {-0.15, -0.05}, {0.3, -0.4}};
+  std::vector<Pose2> poses = {{1.0, -2.0, 0.3}};
+  for (const auto& [ds, dyaw] : moves) {
+    const Pose2& p = poses.back();
+    const double mid = p.yaw + 0.5 * dyaw;
+    poses.push_back({p.x + ds * std::cos(mid), p.y + ds * std::sin(mid), normalize_angle(p.yaw + dyaw)});
+  }
+  std::string text;
+  for (std::size_t i = 0; i < poses.size(); ++i)
+    text += flaser(poses[i].x, poses[i].y, poses[i].yaw, 1.0 + 0.1 * static_cast<double>(i));
+  std::istringstream in(text);
+  const CarmenInputs c =
+      carmen_inputs_from_log(mapping::read_carmen_log(in, "arc.clf"), "arc.clf", carmen_localizer_options());
+  ASSERT_EQ(c.day.odometry.size(), moves.size());
+  for (std::size_t i = 0; i < moves.size(); ++i) {
+    EXPECT_NEAR(c.day.odometry[i].ds, moves[i].first, 1e-5) << i;  // the log prints 6 decimals
+    EXPECT_NEAR(c.day.odometry[i].dyaw, moves[i].second, 1e-5) << i;
+    EXPECT_NEAR(c.day.odometry[i].dt(), 0.1, 1e-9) << i;
+  }
+}
+
+TEST(CarmenInputsTest, LocalizeWithoutInitialPoseSaysItNeedsOne) {
+  if (!std::filesystem::exists(PERENNIAL_CLI_PATH)) GTEST_SKIP() << "CLI not built: " << PERENNIAL_CLI_PATH;
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "perennial_carmen_cli_test";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir / "tiny.clf");
+    f << flaser(0, 0, 0, 1.0) << flaser(0.1, 0, 0, 1.2);
+  }
+  const auto r = testing::run_cli("localize --map " + (dir / "nomap").string() + " --dataset " +
+                                  (dir / "tiny.clf").string() + " --out " + (dir / "run").string());
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("--initial-pose"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("tiny.clf"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir / "run"));
+  std::filesystem::remove_all(dir);
+}
+
+/// The first `scans` laser scans of a real log (and the lines between them).
+mapping::CarmenLog excerpt(const std::string& name, std::size_t scans) {
+  std::istringstream all(mapping::read_text_maybe_compressed(kCarmen / (name + ".clf.bz2")));
+  std::string text, line;
+  std::size_t n = 0;
+  while (n < scans && std::getline(all, line)) {
+    text += line + "\n";
+    if (line.rfind("FLASER", 0) == 0) ++n;
+  }
+  std::istringstream in(text);
+  return mapping::read_carmen_log(in, name);
+}
+
+struct ExcerptRun {
+  evaluation::RelationEvaluation relations;
+  ReferenceComparison reference;
+  LocalizerCounters counters;
+};
+
+/// Map from the GMapping poses of the excerpt, localization of its scans from the first reference pose.
+ExcerptRun localize_excerpt(const std::string& name, std::size_t scans) {
+  const mapping::CarmenLog log = excerpt(name, scans);
+  const std::filesystem::path poses = kCarmen / (name + ".gmapping_poses_rawts.txt");
+  const std::filesystem::path map_dir =
+      std::filesystem::temp_directory_path() / ("perennial_carmen_localize_test_" + name);
+  std::filesystem::remove_all(map_dir);
+  mapping::BuildMapOptions bo;
+  bo.grid.resolution_m = 0.05;
+  bo.poses = poses;
+  (void)mapping::build_map_from_carmen(log, map_dir, bo);
+
+  const LocalizerOptions lo = carmen_localizer_options();
+  const CarmenInputs in = carmen_inputs_from_log(log, name + ".clf", lo);
+  const filter::Trajectory reference = mapping::read_pose_file(poses);
+  DriveOptions d;
+  d.localizer = lo;
+  d.initial_pose = filter::TimedPose{drive_time_of(in, reference[0].stamp), reference[0].pose};
+  DriveResult r = localize_day(in.day, map_dir, d);
+  restore_log_stamps(in, r);
+  std::filesystem::remove_all(map_dir);
+
+  std::vector<filter::TimedPose> est;
+  for (const auto& rec : r.records) est.push_back({rec.stamp, rec.estimate});
+  const filter::Trajectory t = filter::build_trajectory(est).trajectory;
+  std::vector<evaluation::Relation> inside;
+  for (const auto& x : evaluation::read_relations_file(kCarmen / (name + ".relations")))
+    if (x.t1 >= t.start_time() && x.t2 <= t.end_time()) inside.push_back(x);
+  ExcerptRun out;
+  evaluation::RelationOptions ro;
+  ro.interpolate = false;  // every scan has its pose: a relation end must be found exactly
+  out.relations = evaluation::evaluate_relations(t, inside, ro);
+  out.reference = compare_with_reference(r.records, reference, lo.divergence_m);
+  out.counters = r.summary.counters;
+  return out;
+}
+
+TEST(CarmenLocalizeRealTest, IntelExcerptOnItsGmappingMap) {
+  if (!std::filesystem::exists(kCarmen / "intel.clf.bz2"))
+    GTEST_SKIP() << "needs " << (kCarmen / "intel.clf.bz2").string() << " (the shared carmen data)";
+  // The first 1500 scans (about 5 min of the run; 400 scans under the sanitizers).
+  const bool sanitized = std::getenv("PERENNIAL_SANITIZED") != nullptr;
+  const ExcerptRun r = localize_excerpt("intel", sanitized ? 400 : 1500);
+  ASSERT_GT(r.relations.used, 50u);
+  EXPECT_LE(r.relations.unusable, 2u);  // a relation across the excerpt's cut
+  // The whole log measures 0.031 +- 0.032 m and 0.58 deg (issue #8's goal: under 0.05 m).
+  EXPECT_LT(r.relations.translation_m.mean, 0.05);
+  EXPECT_LT(r.relations.rotation_deg.mean, 1.0);
+  EXPECT_GT(r.reference.compared, 20u);
+  EXPECT_EQ(r.reference.over_divergence, 0u);
+  EXPECT_LT(r.reference.position_m.max, 0.5);
+  EXPECT_GT(r.counters.accepted, r.counters.matches * 7 / 10);
+}
+
+}  // namespace
+}  // namespace perennial::localization
