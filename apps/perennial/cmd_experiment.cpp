@@ -1,4 +1,4 @@
-// perennial experiment [--days 23] [--seed S] [--world FILE] [--cases 1,2,3] [--out DIR]
+// perennial experiment [--days 23] [--seed S] [--world FILE] [--cases 1,2,3,4] [--out DIR]
 #include <fmt/format.h>
 
 #include <iostream>
@@ -34,11 +34,12 @@ const RegisterCommand kRegister([](CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "experiment",
       "The paper's experiment: simulate the days, build the day-1 map, localize every day in "
-      "the three cases, write summary.csv and report/index.html");
+      "the three cases of the paper and case 4 (learned mask), write summary.csv and report/index.html");
   cmd->add_option("--days", o->days, "Days of the campaign")->capture_default_str();
   cmd->add_option("--seed", o->seed, "Seed of the simulated campaign")->capture_default_str();
   cmd->add_option("--world", *world, "World YAML (docs/world-format.md); default the built-in lot");
-  cmd->add_option("--cases", o->cases, "Cases to run (1 no update, 2 update, 3 update with mask)")
+  cmd->add_option("--cases", o->cases,
+                  "Cases to run (1 no update, 2 update, 3 update with mask, 4 update with learned mask)")
       ->delimiter(',')
       ->capture_default_str();
   cmd->add_option("--out", o->out, "Output folder")->capture_default_str();

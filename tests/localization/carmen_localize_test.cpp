@@ -165,12 +165,12 @@ TEST(CarmenLocalizeRealTest, IntelExcerptOnItsGmappingMap) {
   // The first 1500 scans (about 5 min of the run; 400 scans under the sanitizers).
   const bool sanitized = std::getenv("PERENNIAL_SANITIZED") != nullptr;
   const ExcerptRun r = localize_excerpt("intel", sanitized ? 400 : 1500);
-  ASSERT_GT(r.relations.used, 50u);
+  ASSERT_GT(r.relations.used, sanitized ? 15u : 50u);  // 400 scans hold 21 relations
   EXPECT_LE(r.relations.unusable, 2u);  // a relation across the excerpt's cut
   // The whole log measures 0.031 +- 0.032 m and 0.58 deg (issue #8's goal: under 0.05 m).
   EXPECT_LT(r.relations.translation_m.mean, 0.05);
   EXPECT_LT(r.relations.rotation_deg.mean, 1.0);
-  EXPECT_GT(r.reference.compared, 20u);
+  EXPECT_GT(r.reference.compared, sanitized ? 10u : 20u);  // 400 scans: 18 reference poses
   EXPECT_EQ(r.reference.over_divergence, 0u);
   EXPECT_LT(r.reference.position_m.max, 0.5);
   EXPECT_GT(r.counters.accepted, r.counters.matches * 7 / 10);

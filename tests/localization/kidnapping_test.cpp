@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 
 #include "../cli/run_cli.hpp"
 #include "../map/test_map_dir.hpp"
@@ -114,7 +115,13 @@ void expect_detected_and_recovered(bool gps_hints) {
 }
 
 TEST(Kidnapping, IsDetectedAndRecoveredWithGps) { expect_detected_and_recovered(true); }
-TEST(Kidnapping, IsDetectedFromTheMapAlone) { expect_detected_and_recovered(false); }
+TEST(Kidnapping, IsDetectedFromTheMapAlone) {
+  // The same drive again: the sanitized suite runs the GPS case only (three simulated drives are minutes
+  // there).
+  if (std::getenv("PERENNIAL_SANITIZED"))
+    GTEST_SKIP() << "slow under the sanitizers; the GPS case covers the code";
+  expect_detected_and_recovered(false);
+}
 
 }  // namespace
 }  // namespace perennial
