@@ -18,7 +18,7 @@ struct BuildMapArgs {
   std::string poses;
   std::string trajectory_out;
   std::string spacing = "pi/n";  // the reader's default, measured on the relations (issue #8)
-  double resolution = 0.0;  // 0: the default of the input kind
+  double resolution = 0.0;       // 0: the default of the input kind
   double tile_size = 30.0;
   std::string geopositioning = "elastic";
   double icp_prior_xy = 0.0;  // 0: the default of the input kind

@@ -166,7 +166,7 @@ TEST(CarmenLocalizeRealTest, IntelExcerptOnItsGmappingMap) {
   const bool sanitized = std::getenv("PERENNIAL_SANITIZED") != nullptr;
   const ExcerptRun r = localize_excerpt("intel", sanitized ? 400 : 1500);
   ASSERT_GT(r.relations.used, sanitized ? 15u : 50u);  // 400 scans hold 21 relations
-  EXPECT_LE(r.relations.unusable, 2u);  // a relation across the excerpt's cut
+  EXPECT_LE(r.relations.unusable, 2u);                 // a relation across the excerpt's cut
   // The whole log measures 0.031 +- 0.032 m and 0.58 deg (issue #8's goal: under 0.05 m).
   EXPECT_LT(r.relations.translation_m.mean, 0.05);
   EXPECT_LT(r.relations.rotation_deg.mean, 1.0);

@@ -50,7 +50,8 @@ TEST(CarmenLogTest, BeamSpacingPiOverNIsTheDefault) {
   EXPECT_EQ(CarmenReadOptions{}.spacing, BeamSpacing::kPiOverN);
   const CarmenLog log = read_carmen_log(in, "test");
   ASSERT_EQ(log.scans[0].scan.points.size(), 2u);
-  EXPECT_NEAR(std::atan2(log.scans[0].scan.points[1].y, log.scans[0].scan.points[1].x), 0.0, 1e-6);  // -90 + 90
+  EXPECT_NEAR(std::atan2(log.scans[0].scan.points[1].y, log.scans[0].scan.points[1].x), 0.0,
+              1e-6);  // -90 + 90
 }
 
 TEST(CarmenLogTest, ReadsRobotLaser1) {
@@ -118,7 +119,8 @@ TEST(CarmenRealTest, IntelChainOnAnExcerptScoresOnTheRelations) {
   const auto rel = evaluation::read_relations_file(kCarmen / "intel.relations");
   std::vector<evaluation::Relation> inside;
   for (const auto& x : rel)
-    if (x.t1 >= chain.start_time() && x.t2 <= chain.end_time() && x.t1 >= chain.start_time()) inside.push_back(x);
+    if (x.t1 >= chain.start_time() && x.t2 <= chain.end_time() && x.t1 >= chain.start_time())
+      inside.push_back(x);
   ASSERT_GT(inside.size(), 20u);
   const auto e_chain = evaluation::evaluate_relations(chain, inside);
   const auto e_odo = evaluation::evaluate_relations(odometry, inside);

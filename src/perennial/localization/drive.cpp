@@ -7,14 +7,15 @@
 #include <cmath>
 
 #include "perennial/core/error.hpp"
-#include "perennial/localization/day_inputs.hpp"
 #include "perennial/filter/odometry.hpp"
 #include "perennial/filter/trajectory.hpp"
+#include "perennial/localization/day_inputs.hpp"
 #include "perennial/map/tile_store.hpp"
 
 namespace perennial::localization {
 
-DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_dir, const DriveOptions& options) {
+DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_dir,
+                         const DriveOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
   options.localizer.validate();
@@ -51,15 +52,17 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
       } else if (in.rtk) {
         continue;  // the RTK filter has not started yet: wait for it
       } else {
-        throw InputError(fmt::format("{}: no GPS fix and no initial pose: localize needs one (--initial-pose)",
-                                     in.directory.string()));
+        throw InputError(
+            fmt::format("{}: no GPS fix and no initial pose: localize needs one (--initial-pose)",
+                        in.directory.string()));
       }
       // The start is only as good as the RTK filter there (its heading converges while the car moves):
       // the filter starts with that uncertainty, so the first matches are not refused by the gate.
       LocalizerOptions lo = options.localizer;
       if (!options.initial_pose && in.rtk && in.rtk->has_covariance())
         if (const auto P = in.rtk->covariance_at(stamp))
-          for (int i = 0; i < 3; ++i) lo.initial_covariance(i, i) = std::max(lo.initial_covariance(i, i), (*P)(i, i));
+          for (int i = 0; i < 3; ++i)
+            lo.initial_covariance(i, i) = std::max(lo.initial_covariance(i, i), (*P)(i, i));
       localizer.emplace(cache, lo, start, stamp);
       previous_stamp = stamp;
     }
@@ -69,7 +72,8 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
     if (options.gps_hints && in.rtk)
       if (const auto p = in.rtk->at(stamp)) {
         const auto P = in.rtk->covariance_at(stamp);
-        hint = PositionHint{{p->x, p->y}, P ? std::sqrt(std::max(0.5 * ((*P)(0, 0) + (*P)(1, 1)), 0.0)) : 1.0};
+        hint =
+            PositionHint{{p->x, p->y}, P ? std::sqrt(std::max(0.5 * ((*P)(0, 0) + (*P)(1, 1)), 0.0)) : 1.0};
       }
     const ScanOutcome o = localizer->process(scan, hint);
     ScanRecord r;
@@ -92,8 +96,9 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
     }
   }
   if (!localizer)
-    throw InputError(fmt::format("{}: the drive never reached its start (no RTK pose or scans before --initial-pose)",
-                                 in.directory.string()));
+    throw InputError(
+        fmt::format("{}: the drive never reached its start (no RTK pose or scans before --initial-pose)",
+                    in.directory.string()));
   localizer->finish(result.records.empty() ? 0.0 : result.records.back().stamp);
   s.lost_events = localizer->lost_events();
   const auto t_flush = Clock::now();
@@ -105,7 +110,8 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.stage_seconds.push_back({"matching", localizer->stage_times().matching});
   s.stage_seconds.push_back({"map update", localizer->stage_times().map_update});
   s.stage_seconds.push_back({"recovery (wide search)", localizer->stage_times().recovery});
-  s.stage_seconds.push_back({"tile write-back", std::chrono::duration<double>(Clock::now() - t_flush).count()});
+  s.stage_seconds.push_back(
+      {"tile write-back", std::chrono::duration<double>(Clock::now() - t_flush).count()});
 
   // Summary.
   s.scans = result.records.size();
@@ -122,8 +128,10 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.longitudinal = evaluation::summarize(lon);
   s.yaw_deg = evaluation::summarize(yaw);
   s.diverged = s.max_abs_error_m > options.localizer.divergence_m;
-  if (!result.records.empty()) s.drive_duration_s = result.records.back().stamp - result.records.front().stamp;
-  s.processing_s = in.read_seconds + in.decode_seconds + std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (!result.records.empty())
+    s.drive_duration_s = result.records.back().stamp - result.records.front().stamp;
+  s.processing_s =
+      in.read_seconds + in.decode_seconds + std::chrono::duration<double>(Clock::now() - wall_start).count();
   s.real_time_factor = s.processing_s > 0 ? s.drive_duration_s / s.processing_s : 0.0;
   return result;
 }

@@ -19,7 +19,7 @@ namespace perennial::localization {
 struct DriveOptions {
   LocalizerOptions localizer;
   std::optional<filter::TimedPose> initial_pose;  ///< else the RTK filter's pose at the first scan
-  filter::GpsFusionOptions ground_truth;           ///< the odometry+RTK filter (lever arm set from the day)
+  filter::GpsFusionOptions ground_truth;          ///< the odometry+RTK filter (lever arm set from the day)
   std::function<void(double done_fraction)> progress;  ///< called now and then (may be empty)
   /// Give the localizer the RTK filter's position at each scan: integrity checks against it, and a lost
   /// localizer searches around it. The matching itself never uses GPS.
@@ -52,13 +52,13 @@ struct DriveSummary {
   bool diverged = false;         ///< the error ever exceeded divergence_m
   double drive_duration_s = 0.0;
   double processing_s = 0.0;
-  double real_time_factor = 0.0;  ///< drive duration / processing time
+  double real_time_factor = 0.0;     ///< drive duration / processing time
   double ground_truth_rms_m = -1.0;  ///< RTK filter vs simulator truth (simulated days), -1 if unknown
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::size_t scans_time_backwards = 0;
   std::vector<LostEvent> lost_events;  ///< when the vehicle was lost, why, and the recovery
-  std::vector<std::string> warnings;  ///< what was odd with the input and how it was handled
+  std::vector<std::string> warnings;   ///< what was odd with the input and how it was handled
   std::vector<std::pair<std::string, double>> stage_seconds;  ///< where the processing time went
 };
 
@@ -72,7 +72,8 @@ struct DriveResult {
 DriveResult run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
                       const DriveOptions& options);
 /// The same on a day already read and decoded (the processing time includes the inputs' own).
-DriveResult localize_day(const DayInputs& inputs, const std::filesystem::path& map_dir, const DriveOptions& options);
+DriveResult localize_day(const DayInputs& inputs, const std::filesystem::path& map_dir,
+                         const DriveOptions& options);
 
 /// Writes trajectory.tum, errors.csv and summary.yaml into `out_dir` (created).
 void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result);

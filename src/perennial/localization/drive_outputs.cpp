@@ -13,9 +13,10 @@ namespace perennial::localization {
 namespace {
 
 void emit_summary(YAML::Emitter& out, const char* key, const evaluation::Summary& s) {
-  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "min" << YAML::Value << s.min
-      << YAML::Key << "max" << YAML::Value << s.max << YAML::Key << "mean" << YAML::Value << s.mean << YAML::Key
-      << "std" << YAML::Value << s.std << YAML::Key << "count" << YAML::Value << s.count << YAML::EndMap;
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "min" << YAML::Value
+      << s.min << YAML::Key << "max" << YAML::Value << s.max << YAML::Key << "mean" << YAML::Value << s.mean
+      << YAML::Key << "std" << YAML::Value << s.std << YAML::Key << "count" << YAML::Value << s.count
+      << YAML::EndMap;
 }
 
 }  // namespace
@@ -28,15 +29,17 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   evaluation::write_tum_file(out_dir / "trajectory.tum", poses);
 
   std::string csv =
-      "stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m,true_y_m,true_yaw_rad,lateral_m,longitudinal_m,yaw_error_rad,"
+      "stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m,true_y_m,true_yaw_rad,lateral_m,longitudinal_m,yaw_error_"
+      "rad,"
       "matching_index,matched,accepted,map_updated,integrity\n";
   for (const auto& r : result.records) {
     const auto opt = [&](double v) { return r.truth ? fmt::format("{:.4f}", v) : std::string("nan"); };
-    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{},{}\n", r.stamp, r.estimate.x,
-                       r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0), opt(r.truth ? r.truth->y : 0),
-                       r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan", opt(r.error.lateral),
-                       opt(r.error.longitudinal), r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.index,
-                       int(r.matched), int(r.accepted), int(r.map_updated), to_string(r.state));
+    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{},{}\n", r.stamp,
+                       r.estimate.x, r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0),
+                       opt(r.truth ? r.truth->y : 0), r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan",
+                       opt(r.error.lateral), opt(r.error.longitudinal),
+                       r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.index, int(r.matched),
+                       int(r.accepted), int(r.map_updated), to_string(r.state));
   }
   io::write_file_atomically(out_dir / "errors.csv", csv);
 
@@ -79,14 +82,15 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "drive_duration_s" << YAML::Value << s.drive_duration_s;
   out << YAML::Key << "time_taken_s" << YAML::Value << s.processing_s;
   out << YAML::Key << "real_time_factor" << YAML::Value << s.real_time_factor;
-  if (s.ground_truth_rms_m >= 0) out << YAML::Key << "rtk_filter_rms_vs_truth_m" << YAML::Value << s.ground_truth_rms_m;
+  if (s.ground_truth_rms_m >= 0)
+    out << YAML::Key << "rtk_filter_rms_vs_truth_m" << YAML::Value << s.ground_truth_rms_m;
   out << YAML::Key << "stage_seconds" << YAML::Value << YAML::BeginMap;
   for (const auto& [stage, seconds] : s.stage_seconds) out << YAML::Key << stage << YAML::Value << seconds;
   out << YAML::EndMap;
   out << YAML::Key << "warnings" << YAML::Value << YAML::BeginSeq;
   for (const auto& w : s.warnings) out << w;
   out << YAML::EndSeq << YAML::EndMap;
-  io::write_file_atomically(out_dir / "summary.yaml", std::string_view(out.c_str(), out.size()) );
+  io::write_file_atomically(out_dir / "summary.yaml", std::string_view(out.c_str(), out.size()));
 }
 
 }  // namespace perennial::localization

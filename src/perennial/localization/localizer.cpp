@@ -14,7 +14,9 @@ namespace perennial::localization {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 matching::ScanMatcherOptions matcher_options(const LocalizerOptions& o) {
   matching::ScanMatcherOptions m = o.matcher;
@@ -42,7 +44,8 @@ void Localizer::predict(const filter::OdometryIncrement& inc) {
   filter_.predict(inc.ds, inc.dyaw, inc.dt);
   distance_since_match_ += std::abs(inc.ds);
   distance_since_update_ += std::abs(inc.ds);
-  if (integrity_.state() == IntegrityState::kLost && !lost_events_.empty()) lost_events_.back().distance_m += std::abs(inc.ds);
+  if (integrity_.state() == IntegrityState::kLost && !lost_events_.empty())
+    lost_events_.back().distance_m += std::abs(inc.ds);
 }
 
 OccupancyVector Localizer::thinned(const OccupancyVector& scan) {
@@ -138,8 +141,10 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     }
     out.accepted = u.accepted;
     gate_refused = !u.accepted;
-    if (u.accepted) gated_run_ = 0;
-    else ++counters_.rejected_gate;
+    if (u.accepted)
+      gated_run_ = 0;
+    else
+      ++counters_.rejected_gate;
   } else {
     ++counters_.rejected_threshold;
   }
@@ -157,8 +162,10 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     e.index = m.index;
     e.above_threshold = m.accepted;
     e.gate_refused = gate_refused;
-    const matching::MatchingIndexResult on_mask = matching::matching_index_reference(sub, v.points, m.pose, 1.0);
-    e.fixed_share = static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
+    const matching::MatchingIndexResult on_mask =
+        matching::matching_index_reference(sub, v.points, m.pose, 1.0);
+    e.fixed_share =
+        static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
     if (hint) {
       e.gps_distance_m = std::hypot(predicted.x - hint->position.x, predicted.y - hint->position.y);
       e.gps_sigma_m = hint->sigma_m;
@@ -180,7 +187,8 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     map::MapUpdateOptions u = options_.map_update;
     u.respect_mask = options_.update == UpdateMode::kMasked;
     const auto t3 = Clock::now();
-    const map::MapUpdateStats s = map::apply_map_frame(cache_, map::build_map_frame(cache_.grid(), v, filter_.pose()), u);
+    const map::MapUpdateStats s =
+        map::apply_map_frame(cache_, map::build_map_frame(cache_.grid(), v, filter_.pose()), u);
     times_.map_update += seconds_since(t3);
     counters_.cells_changed += s.changed_cells;
     ++counters_.map_updates;
@@ -189,7 +197,8 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
   }
 }
 
-bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp) {
+bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint,
+                             double stamp) {
   LostEvent& event = lost_events_.back();
   const RecoveryOptions& r = options_.recovery;
   if (event.attempts > 0 && stamp - last_recovery_attempt_ < r.attempt_every_s) return false;
@@ -209,9 +218,12 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   matching::WideSearchOptions w = r.search;
   w.radius_m = radius;
   w.yaw_half_range_rad = r.yaw_half_range_rad;
-  const matching::WideSearchResult res = matching::wide_search(sub, v, center, estimate.yaw, w, matcher_, rng_);
+  const matching::WideSearchResult res =
+      matching::wide_search(sub, v, center, estimate.yaw, w, matcher_, rng_);
   if (!res.found || !res.best.accepted) return false;
-  const double gps_gate = hint ? std::max(options_.integrity.gps_gate_m, options_.integrity.gps_gate_sigmas * hint->sigma_m) : 0.0;
+  const double gps_gate =
+      hint ? std::max(options_.integrity.gps_gate_m, options_.integrity.gps_gate_sigmas * hint->sigma_m)
+           : 0.0;
   const auto near_fix = [&](const Pose2& p) {
     return std::hypot(p.x - hint->position.x, p.y - hint->position.y) <= gps_gate;
   };
@@ -223,8 +235,10 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   // scan on them (with a fix, the place may simply have few of them).
   if (const auto level = integrity_.baseline_fixed_share();
       !hint && level && *level >= options_.integrity.min_fixed_share) {
-    const matching::MatchingIndexResult on_mask = matching::matching_index_reference(sub, v.points, res.best.pose, 1.0);
-    const double share = static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
+    const matching::MatchingIndexResult on_mask =
+        matching::matching_index_reference(sub, v.points, res.best.pose, 1.0);
+    const double share =
+        static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
     if (share < options_.integrity.fixed_drop_ratio * *level) return false;  // the fixed structures disagree
   }
   // Found: the filter restarts there, as uncertain as the match plus the search's own spacing.

@@ -18,15 +18,15 @@ namespace perennial::localization {
 /// What happened at one scan.
 struct ScanOutcome {
   double stamp = 0.0;
-  Pose2 estimate;                   ///< filter pose after this scan
+  Pose2 estimate;  ///< filter pose after this scan
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
-  bool matched = false;             ///< a match was attempted at this scan
-  bool accepted = false;            ///< ... and fed to the filter
-  double index = 0.0;               ///< matching index of the best pose (0 when not matched)
+  bool matched = false;   ///< a match was attempted at this scan
+  bool accepted = false;  ///< ... and fed to the filter
+  double index = 0.0;     ///< matching index of the best pose (0 when not matched)
   bool map_updated = false;
-  std::size_t points = 0;           ///< occupancy vector points used
+  std::size_t points = 0;                            ///< occupancy vector points used
   IntegrityState state = IntegrityState::kTracking;  ///< after this scan
-  bool recovered = false;           ///< a wide search found the vehicle again at this scan
+  bool recovered = false;                            ///< a wide search found the vehicle again at this scan
 };
 
 /// A position from elsewhere (a GPS fix), used only to seed and check the search of a lost localizer.
@@ -38,11 +38,11 @@ struct PositionHint {
 /// One time the vehicle was lost: when, why, how far it drove until the recovery.
 struct LostEvent {
   double start_stamp = 0.0;
-  double end_stamp = 0.0;      ///< recovery time (or the last scan when never recovered)
+  double end_stamp = 0.0;  ///< recovery time (or the last scan when never recovered)
   std::string reason;
-  double distance_m = 0.0;     ///< driven while lost (odometry)
+  double distance_m = 0.0;  ///< driven while lost (odometry)
   bool recovered = false;
-  std::size_t attempts = 0;    ///< wide searches run
+  std::size_t attempts = 0;  ///< wide searches run
 };
 
 struct LocalizerCounters {
@@ -57,12 +57,13 @@ struct LocalizerCounters {
   std::size_t longest_rejection_run = 0;  ///< most consecutive rejected matches
   std::size_t lost = 0;                   ///< times the integrity monitor declared the vehicle lost
   std::size_t recoveries = 0;             ///< ... and a wide search found it again
-  std::size_t map_out_of_date = 0;        ///< matches judged "map out of date" (index low, fixed structures agree)
+  std::size_t map_out_of_date = 0;  ///< matches judged "map out of date" (index low, fixed structures agree)
 };
 
 class Localizer {
  public:
-  Localizer(map::TileCache& cache, const LocalizerOptions& options, const Pose2& initial_pose, double initial_stamp);
+  Localizer(map::TileCache& cache, const LocalizerOptions& options, const Pose2& initial_pose,
+            double initial_stamp);
 
   /// Odometry since the previous call (distance, heading change, time).
   void predict(const filter::OdometryIncrement& increment);

@@ -8,9 +8,12 @@ namespace perennial::localization {
 
 const char* to_string(UpdateMode mode) {
   switch (mode) {
-    case UpdateMode::kNone: return "none";
-    case UpdateMode::kAll: return "all";
-    case UpdateMode::kMasked: return "masked";
+    case UpdateMode::kNone:
+      return "none";
+    case UpdateMode::kAll:
+      return "all";
+    case UpdateMode::kMasked:
+      return "masked";
   }
   return "?";
 }
@@ -23,11 +26,13 @@ UpdateMode parse_update_mode(const std::string& text) {
 }
 
 void LocalizerOptions::validate() const {
-  if (!(match_every_m > 0.0) || !(match_every_s > 0.0)) throw OptionsError("match_every_m and match_every_s must be > 0");
+  if (!(match_every_m > 0.0) || !(match_every_s > 0.0))
+    throw OptionsError("match_every_m and match_every_s must be > 0");
   if (!(update_every_m > 0.0)) throw OptionsError("update_every_m must be > 0");
   if (!(max_point_range_m > 1.0)) throw OptionsError("max_point_range_m must be > 1 m");
   if (alpha_masked < 0.0) throw OptionsError("alpha_masked must be >= 0");
-  if (map_update.delta < 0 || map_update.delta > 100) throw OptionsError("map update delta must be in 0..100");
+  if (map_update.delta < 0 || map_update.delta > 100)
+    throw OptionsError("map update delta must be in 0..100");
   matcher.validate();
   integrity.validate();
   recovery.search.validate();

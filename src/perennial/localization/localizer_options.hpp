@@ -3,12 +3,11 @@
 // where it gives them (update every 5 m with delta 6) and documented choices elsewhere.
 #include <cstdint>
 #include <optional>
-
 #include <vector>
 
 #include "perennial/filter/odometry.hpp"
-#include "perennial/localization/integrity.hpp"
 #include "perennial/filter/pose_filter.hpp"
+#include "perennial/localization/integrity.hpp"
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/tile_cache.hpp"
 #include "perennial/matching/scan_matcher.hpp"
@@ -41,11 +40,11 @@ struct RecoveryOptions {
 
 struct LocalizerOptions {
   UpdateMode update = UpdateMode::kMasked;
-  double alpha_masked = 1.5;         ///< eq. 1 alpha in masked mode (the paper: alpha > 1; 0 otherwise).
-                                     ///< Measured on simulated day 1: 1.5 keeps 4 cm lateral std, 4 gives 47 cm
-  double match_every_m = 1.0;        ///< match after this distance travelled ...
-  double match_every_s = 0.5;        ///< ... or this time elapsed, whichever first (paper section V)
-  double update_every_m = 5.0;       ///< map update period (paper: 5 m)
+  double alpha_masked = 1.5;    ///< eq. 1 alpha in masked mode (the paper: alpha > 1; 0 otherwise).
+                                ///< Measured on simulated day 1: 1.5 keeps 4 cm lateral std, 4 gives 47 cm
+  double match_every_m = 1.0;   ///< match after this distance travelled ...
+  double match_every_s = 0.5;   ///< ... or this time elapsed, whichever first (paper section V)
+  double update_every_m = 5.0;  ///< map update period (paper: 5 m)
   map::MapUpdateOptions map_update;  ///< delta = 6 (paper)
   double max_point_range_m = 40.0;   ///< points farther than this are not matched (sparse, blurred)
   double submap_margin_m = 3.0;      ///< sub-map radius = max_point_range_m + margin
@@ -59,9 +58,9 @@ struct LocalizerOptions {
   /// yields once (a filter that refuses every match can never recover from its own error). With integrity
   /// on, refusals make the vehicle lost and the recovery's wide search decides instead.
   std::size_t gate_yield_after = 5;
-  IntegrityOptions integrity;        ///< lost or not (integrity.hpp)
+  IntegrityOptions integrity;  ///< lost or not (integrity.hpp)
   RecoveryOptions recovery;
-  std::uint64_t seed = 1;            ///< the matcher's random poses
+  std::uint64_t seed = 1;  ///< the matcher's random poses
   matching::ScanMatcherOptions matcher;
   filter::PoseFilterOptions filter = [] {
     filter::PoseFilterOptions f;

@@ -8,10 +8,10 @@ namespace perennial::matching {
 namespace {
 
 struct Sample {
-  double m = 0.5;       ///< interpolated occupancy in [0, 1]
-  double du = 0.0;      ///< dM / d(cell x)
-  double dv = 0.0;      ///< dM / d(cell y)
-  bool fixed = false;   ///< nearest cell is fixed
+  double m = 0.5;      ///< interpolated occupancy in [0, 1]
+  double du = 0.0;     ///< dM / d(cell x)
+  double dv = 0.0;     ///< dM / d(cell y)
+  bool fixed = false;  ///< nearest cell is fixed
   bool inside = false;
 };
 
@@ -34,8 +34,8 @@ Sample sample(const map::SubMap& map, double u, double v) {
 
 }  // namespace
 
-SubcellRefinement refine_subcell(const map::SubMap& map, std::span<const Point2f> points_car, const Pose2& start,
-                                 double alpha, const SubcellRefinerOptions& options) {
+SubcellRefinement refine_subcell(const map::SubMap& map, std::span<const Point2f> points_car,
+                                 const Pose2& start, double alpha, const SubcellRefinerOptions& options) {
   SubcellRefinement r;
   r.pose = start;
   const double inv = map.inverse_resolution();
@@ -66,7 +66,8 @@ SubcellRefinement refine_subcell(const map::SubMap& map, std::span<const Point2f
     const Eigen::Vector3d delta = H.ldlt().solve(g);
     pose = Pose2{pose.x + delta(0), pose.y + delta(1), normalize_angle(pose.yaw + delta(2))};
     const double shift = std::hypot(pose.x - start.x, pose.y - start.y) * inv;
-    if (shift > options.max_shift_cells || std::abs(normalize_angle(pose.yaw - start.yaw)) > options.max_yaw_shift_rad) {
+    if (shift > options.max_shift_cells ||
+        std::abs(normalize_angle(pose.yaw - start.yaw)) > options.max_yaw_shift_rad) {
       pose = start;  // left the basin the lattice search found: keep the lattice pose
       r.converged = false;
       break;
@@ -91,7 +92,8 @@ SubcellRefinement refine_subcell(const map::SubMap& map, std::span<const Point2f
     const Eigen::Vector3d l = es.eigenvalues();
     if (l.maxCoeff() > 0.0) {
       const double floor = 1e-9 * l.maxCoeff();
-      const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor), 1.0 / std::max(l(2), floor));
+      const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor),
+                                  1.0 / std::max(l(2), floor));
       const double sigma2 = std::max(r.cost, 1e-4);
       r.covariance = es.eigenvectors() * inv_l.asDiagonal() * es.eigenvectors().transpose() * sigma2 *
                      (weight_sum / std::max(options.effective_points, 1.0));

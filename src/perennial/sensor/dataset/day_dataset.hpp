@@ -21,7 +21,8 @@ struct Extrinsics {
   /// The same transform as a matrix (R = Rz(yaw) Ry(pitch) Rx(roll), then the translation).
   [[nodiscard]] Eigen::Isometry3d isometry() const {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+    T.linear() = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                  Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
                   Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
                      .toRotationMatrix();
     T.translation() = Eigen::Vector3d(x, y, z);
@@ -35,12 +36,13 @@ struct Vec3d {
 
 /// The recording vehicle. Car frame: origin at the rear-axle centre on the ground, x forward, y left, z up.
 struct VehicleGeometry {
-  double wheelbase_m = 2.588;     ///< rear to front axle
-  double track_m = 1.511;         ///< left to right wheel centres
-  double length_m = 4.084;        ///< body length
-  double width_m = 1.730;         ///< body width (no mirrors)
-  double height_m = 1.562;        ///< roof height
-  double rear_overhang_m = 0.656; ///< body behind the rear axle (the body spans x in [-rear_overhang, length-rear_overhang])
+  double wheelbase_m = 2.588;  ///< rear to front axle
+  double track_m = 1.511;      ///< left to right wheel centres
+  double length_m = 4.084;     ///< body length
+  double width_m = 1.730;      ///< body width (no mirrors)
+  double height_m = 1.562;     ///< roof height
+  double rear_overhang_m =
+      0.656;  ///< body behind the rear axle (the body spans x in [-rear_overhang, length-rear_overhang])
 };
 
 /// Sensor rates [Hz] and the noise figures the recordings were made (or simulated) with.
@@ -49,14 +51,14 @@ struct SensorSpec {
   double imu_rate_hz = 200.0;
   double gps_rate_hz = 1.0;
   double lidar_rpm = 600.0;
-  double wheel_speed_resolution_mps = 0.01 / 3.6;  ///< CAN quantum (0.01 km/h)
-  double wheel_speed_scale_sigma = 0.003;          ///< per-day relative scale error (1 sigma)
-  double gyro_noise_density_radps_rthz = 1.75e-4;  ///< white noise [rad/s/sqrt(Hz)]
-  double gyro_bias_sigma_radps = 1.0e-3;           ///< per-day initial bias (1 sigma)
-  double gyro_bias_random_walk_radps_rts = 2.0e-5; ///< bias random walk [rad/s/sqrt(s)]
-  double gps_sigma_horizontal_m = 0.015;           ///< RTK fixed, 1 sigma per axis
+  double wheel_speed_resolution_mps = 0.01 / 3.6;   ///< CAN quantum (0.01 km/h)
+  double wheel_speed_scale_sigma = 0.003;           ///< per-day relative scale error (1 sigma)
+  double gyro_noise_density_radps_rthz = 1.75e-4;   ///< white noise [rad/s/sqrt(Hz)]
+  double gyro_bias_sigma_radps = 1.0e-3;            ///< per-day initial bias (1 sigma)
+  double gyro_bias_random_walk_radps_rts = 2.0e-5;  ///< bias random walk [rad/s/sqrt(s)]
+  double gps_sigma_horizontal_m = 0.015;            ///< RTK fixed, 1 sigma per axis
   double gps_sigma_vertical_m = 0.03;
-  double lidar_range_noise_m = 0.015;              ///< 1 sigma
+  double lidar_range_noise_m = 0.015;  ///< 1 sigma
   double lidar_max_range_m = 100.0;
 };
 
@@ -70,16 +72,16 @@ struct DayFiles {
 };
 
 struct DayDataset {
-  std::filesystem::path directory;   ///< the day folder
-  int day = 0;                       ///< 1-based day number of the campaign
-  std::string local_time;            ///< ISO 8601 local date/time of the drive start, e.g. 2021-04-06T08:00:00+02:00
-  double start_time_unix_s = 0.0;    ///< absolute UNIX time of the first sample [s]; all stamps are UNIX time
+  std::filesystem::path directory;  ///< the day folder
+  int day = 0;                      ///< 1-based day number of the campaign
+  std::string local_time;  ///< ISO 8601 local date/time of the drive start, e.g. 2021-04-06T08:00:00+02:00
+  double start_time_unix_s = 0.0;  ///< absolute UNIX time of the first sample [s]; all stamps are UNIX time
   double end_time_unix_s = 0.0;
   bool simulated = false;
-  GeoPoint origin;                   ///< georeference of the local metric frame (ENU tangent at origin)
-  Extrinsics T_car_lidar;            ///< VLP-16 frame in the car frame (VLP-16 frame: see docs/world-format.md)
-  Extrinsics T_car_imu;              ///< IMU axes in the car frame
-  Vec3d gps_antenna_car_m;           ///< GPS antenna phase centre in the car frame (lever arm)
+  GeoPoint origin;          ///< georeference of the local metric frame (ENU tangent at origin)
+  Extrinsics T_car_lidar;   ///< VLP-16 frame in the car frame (VLP-16 frame: see docs/world-format.md)
+  Extrinsics T_car_imu;     ///< IMU axes in the car frame
+  Vec3d gps_antenna_car_m;  ///< GPS antenna phase centre in the car frame (lever arm)
   VehicleGeometry vehicle;
   SensorSpec sensors;
   DayFiles files;
