@@ -2,7 +2,8 @@
 // built once from the GMapping reference poses (0.05 m cells, as the peer measurement), then every
 // scan of the log is localized from raw odometry, starting at the first reference pose. One benchmark
 // iteration is the whole log (reading excluded); the counters give milliseconds per scan and the real-time
-// factor on one core.
+// factor on one core. Two matchers: `index` (eq. 1, the localizer of the day folders) and `likelihood`
+// (the likelihood-field tracker, carmen_inputs.hpp; the CLI's default for CARMEN logs).
 //
 //   build/<dir>/bench/carmen_bench [--carmen_dir=DIR] [--benchmark_filter=intel]
 // DIR defaults to ../shared/data/carmen next to the project (a log that is absent is skipped with a message).
@@ -56,13 +57,13 @@ const Prepared* prepare(const std::string& name, std::string& why) {
   bo.poses = poses;
   (void)mp::build_map_from_carmen(log, p->map_dir, bo);
   p->options = lz::carmen_localizer_options();
-  p->inputs = lz::load_carmen_inputs(log, p->options);
+  p->inputs = lz::load_carmen_inputs(log, p->options);  // with the ODOM velocities (reversing fix)
   const perennial::filter::Trajectory ref = mp::read_pose_file(poses);
   p->start = {lz::drive_time_of(p->inputs, ref[0].stamp), ref[0].pose};
   return cache.emplace(name, std::move(p)).first->second.get();
 }
 
-void BM_CarmenLocalize(benchmark::State& state, const std::string& name) {
+void BM_CarmenLocalize(benchmark::State& state, const std::string& name, bool likelihood) {
   std::string why;
   const Prepared* p = prepare(name, why);
   if (p == nullptr) {
@@ -74,21 +75,31 @@ void BM_CarmenLocalize(benchmark::State& state, const std::string& name) {
   double drive_s = 0.0, busy_s = 0.0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
-    perennial::map::TileCacheOptions co = p->options.cache;
-    co.write_back = false;
-    perennial::map::TileCache cache(store, co);
-    lz::Localizer loc(cache, p->options, p->start.pose, p->start.stamp);
-    double previous = p->start.stamp;
-    const auto& day = p->inputs.day;
-    for (const auto& scan : day.scans) {
-      if (scan.stamp < p->start.stamp) continue;
-      loc.predict(perennial::filter::increment_between(day.odometry, previous, scan.stamp));
-      previous = scan.stamp;
-      benchmark::DoNotOptimize(loc.process(scan));
+    if (likelihood) {
+      lz::DriveOptions d;
+      d.localizer = p->options;
+      d.initial_pose = p->start;
+      const lz::DriveResult r = lz::localize_carmen_likelihood(p->inputs, p->map_dir, d);
+      scans = r.summary.counters.scans;
+      accepted = r.summary.counters.accepted;
+      drive_s = r.summary.drive_duration_s;
+    } else {
+      perennial::map::TileCacheOptions co = p->options.cache;
+      co.write_back = false;
+      perennial::map::TileCache cache(store, co);
+      lz::Localizer loc(cache, p->options, p->start.pose, p->start.stamp);
+      double previous = p->start.stamp;
+      const auto& day = p->inputs.day;
+      for (const auto& scan : day.scans) {
+        if (scan.stamp < p->start.stamp) continue;
+        loc.predict(perennial::filter::increment_between(day.odometry, previous, scan.stamp));
+        previous = scan.stamp;
+        benchmark::DoNotOptimize(loc.process(scan));
+      }
+      scans = loc.counters().scans;
+      accepted = loc.counters().accepted;
+      drive_s = previous - p->start.stamp;
     }
-    scans = loc.counters().scans;
-    accepted = loc.counters().accepted;
-    drive_s = previous - p->start.stamp;
     busy_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   const double per_iteration = busy_s / static_cast<double>(state.iterations());
@@ -99,11 +110,22 @@ void BM_CarmenLocalize(benchmark::State& state, const std::string& name) {
   state.counters["real_time_x"] = per_iteration > 0 ? drive_s / per_iteration : 0.0;
 }
 
-BENCHMARK_CAPTURE(BM_CarmenLocalize, intel, std::string("intel"))
+BENCHMARK_CAPTURE(BM_CarmenLocalize, intel_index, std::string("intel"), false)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
-BENCHMARK_CAPTURE(BM_CarmenLocalize, aces, std::string("aces"))->Unit(benchmark::kMillisecond)->Iterations(2);
-BENCHMARK_CAPTURE(BM_CarmenLocalize, fr079, std::string("fr079"))
+BENCHMARK_CAPTURE(BM_CarmenLocalize, aces_index, std::string("aces"), false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(BM_CarmenLocalize, fr079_index, std::string("fr079"), false)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(BM_CarmenLocalize, intel_likelihood, std::string("intel"), true)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(BM_CarmenLocalize, aces_likelihood, std::string("aces"), true)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2);
+BENCHMARK_CAPTURE(BM_CarmenLocalize, fr079_likelihood, std::string("fr079"), true)
     ->Unit(benchmark::kMillisecond)
     ->Iterations(2);
 

@@ -12,6 +12,8 @@
 //
 // The real-time factor is the drive's duration over the processing time, both as CPU time of the process
 // (what one core spends: robust on a shared machine) and as wall time (what `perennial localize` prints).
+// Settings: the defaults (fast); the same decoding every return; the defaults without the sub-map reuse
+// and the subset-scored samples (what those two save); slow: N poses, all points everywhere, fresh sub-maps.
 // Each setting runs --repeats times; the table shows the fastest run (timing noise only adds time), the
 // errors are the same in every run (the drive is deterministic).
 #include <fmt/format.h>
@@ -170,9 +172,16 @@ int run(int argc, char** argv) {
   defaults.localizer.update = lz::UpdateMode::kMasked;
   settings.push_back({"fast (defaults: band windows)", {true}, defaults});
   settings.push_back({"every return a point", {false}, defaults});
+  // The fast settings without the sub-map reuse and the subset-scored samples: what they save.
+  Setting plain{"fast, fresh sub-maps, all-point samples", {true}, defaults};
+  plain.drive.localizer.submap_reuse_m = 0.0;
+  plain.drive.localizer.matcher.sample_points = 0;
+  settings.push_back(plain);
   Setting slow{fmt::format("slow: {} poses, all points", slow_poses), {false}, defaults};
   slow.drive.localizer.matcher.num_poses = slow_poses;
   slow.drive.localizer.max_points = 0;
+  slow.drive.localizer.matcher.sample_points = 0;  // every sample scored on every point
+  slow.drive.localizer.submap_reuse_m = 0.0;       // a fresh sub-map at every match
   settings.push_back(slow);
 
   std::vector<Run> best;
@@ -203,20 +212,23 @@ int run(int argc, char** argv) {
   const double drive_s = best.front().summary.drive_duration_s;
   fmt::print("\n{}: {:.1f} s of drive, {} scans, --update masked, one core; fastest of {} runs\n",
              day_dir.string(), drive_s, best.front().summary.scans, repeats);
-  fmt::print("{:<34} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "setting",
+  fmt::print("{:<40} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "setting",
              "read s", "decode s", "drive s", "CPU s", "RTF", "wall s", "RTF wall", "lat std", "lon std",
              "max err", "accepted");
   for (std::size_t i = 0; i < settings.size(); ++i) {
     const Run& r = best[i];
     const auto& s = r.summary;
     fmt::print(
-        "{:<34} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>6.0f}x {:>8.3f} {:>7.0f}x {:>6.2f}cm {:>6.2f}cm "
+        "{:<40} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>6.0f}x {:>8.3f} {:>7.0f}x {:>6.2f}cm {:>6.2f}cm "
         "{:>6.2f}cm "
         "{:>4}/{:<4}\n",
         settings[i].name, r.read_cpu, r.decode_cpu, r.drive_cpu, r.cpu(), s.drive_duration_s / r.cpu(),
         r.wall, s.drive_duration_s / r.wall, 100 * s.lateral.std, 100 * s.longitudinal.std,
         100 * s.max_abs_error_m, s.counters.accepted, s.counters.matches);
   }
+  for (std::size_t i = 0; i < settings.size(); ++i)
+    fmt::print("{:<34} {} sub-maps assembled for {} matches\n", settings[i].name,
+               best[i].summary.sub_maps_assembled, best[i].summary.counters.matches);
   fmt::print("\nlidar: {} returns; {} made into points with the band windows, {} without\n", best[0].returns,
              best[0].points, best[1].points);
   fmt::print(

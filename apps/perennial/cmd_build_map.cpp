@@ -23,15 +23,17 @@ struct BuildMapArgs {
   std::string geopositioning = "elastic";
   double icp_prior_xy = 0.0;  // 0: the default of the input kind
   double icp_prior_yaw = 0.0;
+  int local_map_keyframes = -1;  // < 0: the default of the input kind
   perennial::mapping::BuildMapOptions options;
 };
 
 void print_report(const perennial::mapping::BuildMapReport& r, bool carmen) {
   const auto& b = r.builder;
   fmt::print(
-      "{}: {} scans, {} frames ({} between frames, {} without pose), {} matches ({} rejected), {} buffers\n",
+      "{}: {} scans, {} frames ({} between frames, {} without pose), {} matches ({} rejected), {} buffers, "
+      "{} local-map keyframes\n",
       carmen ? "log" : "day", b.scans, b.frames, b.between_frames, b.skipped_no_pose, b.matches,
-      b.matches_rejected, b.buffers);
+      b.matches_rejected, b.buffers, b.keyframes);
   if (!carmen)
     fmt::print("lidar: {} revolutions ({} partial skipped), {} points on the car body dropped\n",
                r.revolutions, r.incomplete_revolutions, r.vehicle_points_dropped);
@@ -82,6 +84,9 @@ void run_build_map(BuildMapArgs a) {
   if (a.icp_prior_yaw > 0.0)
     a.options.builder.scan_to_scan.icp_prior_sigma_yaw_rad = a.options.carmen_icp_prior_sigma_yaw_rad =
         a.icp_prior_yaw;
+  if (a.local_map_keyframes >= 0)
+    a.options.builder.local_map_keyframes = a.options.carmen_local_map_keyframes =
+        static_cast<std::size_t>(a.local_map_keyframes);
   a.options.grid.tile_size_m = a.tile_size;
   a.options.grid.resolution_m = a.resolution > 0.0 ? a.resolution : (carmen ? 0.05 : 0.10);
   if (!a.poses.empty()) a.options.poses = a.poses;
@@ -150,6 +155,22 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
                   "0.2 for CARMEN logs)");
   cmd->add_option("--icp-prior-sigma-yaw", args->icp_prior_yaw,
                   "... and of the heading [rad] (default 0.001; 0.05 for CARMEN logs)");
+  cmd->add_option("--local-map-keyframes", args->local_map_keyframes,
+                  "Match each scan on the sub-map of this many keyframes (<= 1: on the previous frame only; "
+                  "default 1 for day folders, 20 for CARMEN logs)");
+  cmd->add_option("--local-map-key-distance", o.builder.local_map_key_distance_m,
+                  "A frame becomes a keyframe after this much motion from the last one [m]")
+      ->capture_default_str();
+  cmd->add_option("--local-map-key-yaw", o.builder.local_map_key_yaw_rad, "... or this much turn [rad]")
+      ->capture_default_str();
+  cmd->add_flag("--chain-scale", o.builder.smoother.estimate_scale,
+                "Elastic chain: estimate a scale of the links' translations per window");
+  cmd->add_option("--link-sigma-per-m", o.builder.link_sigma_xy_per_m,
+                  "Elastic chain: position sigma of a matched link per metre [m/m]")
+      ->capture_default_str();
+  cmd->add_option("--link-sigma-xy", o.builder.link_sigma_xy_m,
+                  "Elastic chain: position sigma of a matched link [m]")
+      ->capture_default_str();
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
   cmd->callback([args] { run_build_map(*args); });
 });

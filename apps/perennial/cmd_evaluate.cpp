@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
@@ -24,7 +25,7 @@ namespace {
 struct EvaluateArgs {
   std::string trajectory, relations;
   double max_gap_s = 0.5;
-  std::string map, campaign;
+  std::string map, campaign, reference;
   int day = 1;
   perennial::mapping::MapTruthOptions truth;
 };
@@ -69,9 +70,11 @@ void run_map(const EvaluateArgs& a) {
   const std::vector<sim::DaySchedule> schedule = sim::make_schedule(days, seed, first_date);
   const sim::DayPlan plan = sim::plan_day(world, schedule[static_cast<std::size_t>(a.day - 1)], seed);
   const perennial::map::TileStore store = perennial::map::TileStore::open(a.map);
+  std::optional<perennial::map::TileStore> reference;
+  if (!a.reference.empty()) reference = perennial::map::TileStore::open(a.reference);
   const auto r = perennial::mapping::check_map_against_truth(
       store, polygons(sim::fixed_structure_footprints(world)), polygons(sim::structure_footprints(world)),
-      polygons(sim::parked_vehicle_footprints(plan)), a.truth);
+      polygons(sim::parked_vehicle_footprints(plan)), a.truth, reference ? &*reference : nullptr);
   fmt::print("day {}: {} parked vehicles; occupied = value > {}, tolerance {:.2f} m\n", a.day,
              plan.parked.size(), a.truth.occupied_above, a.truth.tolerance_m);
   fmt::print(
@@ -80,6 +83,12 @@ void run_map(const EvaluateArgs& a) {
       "({:.2f} %)\n",
       r.structure_cells, r.structure_occupied, 100.0 * r.recall(), r.structure_occupied_near,
       100.0 * r.recall_near());
+  if (reference)
+    fmt::print(
+        "fixed-structure outline cells observable (a band beam ended within one cell at the true poses, "
+        "{}): {}; occupied {} (recall {:.2f} %), occupied within one cell {} ({:.2f} %)\n",
+        a.reference, r.observable_cells, r.observable_occupied, 100.0 * r.observable_recall(),
+        r.observable_occupied_near, 100.0 * r.observable_recall_near());
   fmt::print("occupied cells: {}; on structures {}, on parked vehicles {}, neither {} ({:.2f} %)\n",
              r.occupied_cells, r.occupied_structure, r.occupied_parked, r.occupied_other,
              100.0 * r.spurious_share());
@@ -103,6 +112,10 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   m->add_option("--campaign", args->campaign, "Campaign folder of `perennial simulate` (manifest.yaml)")
       ->required();
   m->add_option("--day", args->day, "Day whose parked vehicles count as expected")->capture_default_str();
+  m->add_option("--reference", args->reference,
+                "The day's map at its true poses (build-map --poses): recall also over the outline cells "
+                "it saw")
+      ->check(CLI::ExistingDirectory);
   m->add_option("--occupied-above", args->truth.occupied_above, "Occupied = cell value above this")
       ->capture_default_str();
   m->add_option("--tolerance", args->truth.tolerance_m,

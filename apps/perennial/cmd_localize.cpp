@@ -22,6 +22,7 @@ struct LocalizeArgs {
   std::string initial_pose;
   std::string reference;
   std::string spacing;
+  std::string matcher = "likelihood";
   localization::DriveOptions options;
   CLI::App* cmd = nullptr;
 };
@@ -48,8 +49,9 @@ void print_summary(const localization::DriveSummary& s, bool with_truth) {
                s.longitudinal.mean, s.longitudinal.std, s.longitudinal.min, s.longitudinal.max);
     fmt::print("max |error| {:.3f} m{}; ", s.max_abs_error_m, s.diverged ? " (DIVERGED)" : "");
   }
-  fmt::print("{:.1f} s of drive in {:.2f} s ({:.0f}x real time); truth: {}\n", s.drive_duration_s,
-             s.processing_s, s.real_time_factor, s.truth_source);
+  fmt::print("{:.1f} s of drive in {:.2f} s ({:.0f}x real time; CPU {:.2f} s, {:.0f}x); truth: {}\n",
+             s.drive_duration_s, s.processing_s, s.real_time_factor, s.cpu_time_s, s.real_time_factor_cpu,
+             s.truth_source);
   for (const auto& [stage, seconds] : s.stage_seconds) fmt::print("  {:<34} {:7.3f} s\n", stage, seconds);
   for (const auto& w : s.warnings) fmt::print("warning: {}\n", w);
 }
@@ -96,7 +98,10 @@ void run_carmen(LocalizeArgs& a) {
   options.initial_pose->stamp = lz::drive_time_of(in, a.options.initial_pose->stamp);
   Progress progress(fmt::format("localize {} ({})", a.dataset, lz::to_string(lo.update)));
   options.progress = [&](double f) { progress.update(f); };
-  lz::DriveResult r = lz::localize_day(in.day, a.map_dir, options);
+  // The likelihood-field tracker by default (carmen_inputs.hpp); `--matcher index` is eq. 1's localizer.
+  const bool likelihood = a.matcher == "likelihood";
+  lz::DriveResult r = likelihood ? lz::localize_carmen_likelihood(in, a.map_dir, options)
+                                 : lz::localize_day(in.day, a.map_dir, options);
   progress.done();
   lz::restore_log_stamps(in, r);
   lz::write_drive_outputs(a.out, r);
@@ -105,8 +110,9 @@ void run_carmen(LocalizeArgs& a) {
   const double localize_s = s.processing_s - in.day.read_seconds - in.day.decode_seconds;
   fmt::print(
       "carmen: {} FLASER, {} ROBOTLASER1, {} ODOM; {} scans out of stamp order (retimed on the drive "
-      "clock)\n",
-      in.report.flaser, in.report.robotlaser, in.report.odom, in.stamps_retimed);
+      "clock); {} odometry steps reversed by the ODOM velocity; matcher: {}{}\n",
+      in.report.flaser, in.report.robotlaser, in.report.odom, in.stamps_retimed, in.steps_reversed, a.matcher,
+      likelihood ? fmt::format(" ({} gate yields)", s.counters.gate_yields) : "");
   fmt::print(
       "time per scan: {:.3f} ms (localization, reading the log excluded); real-time factor {:.0f}x (one "
       "core)\n",
@@ -159,6 +165,11 @@ const RegisterCommand kRegister([](CLI::App& app) {
       "CARMEN: reference poses (TUM or `t x y theta`, e.g. GMapping's) to report the distance to");
   cmd->add_option("--beam-spacing", args->spacing,
                   "CARMEN FLASER beam step: pi/n or pi/(n-1) (default: the reader's)");
+  cmd->add_option(
+         "--matcher", args->matcher,
+         "CARMEN: likelihood (likelihood field, map read-only) or index (eq. 1, the day-folder localizer)")
+      ->check(CLI::IsMember({"likelihood", "index"}))
+      ->capture_default_str();
   auto& o = args->options.localizer;
   cmd->add_option("--alpha", o.alpha_masked, "Weight of fixed-mask cells in eq. 1 (masked mode)")
       ->capture_default_str();

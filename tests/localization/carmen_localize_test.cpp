@@ -103,8 +103,45 @@ TEST(CarmenInputsTest, LocalizeWithoutInitialPoseSaysItNeedsOne) {
   std::filesystem::remove_all(dir);
 }
 
-/// The first `scans` laser scans of a real log (and the lines between them).
-mapping::CarmenLog excerpt(const std::string& name, std::size_t scans) {
+TEST(CarmenInputsTest, ReversingStepsTakeTheSignOfTheOdomVelocity) {
+  // As fr079 logs it: the pose advances along the heading while tv says the robot reverses.
+  const auto odom = [](double x, double tv, double stamp) {
+    return fmt::format("ODOM {} 0 0 {} 0 0 {} nohost 0\n", x, tv, stamp);
+  };
+  std::string text;
+  for (int i = 0; i < 6; ++i) {
+    const double tv = i < 3 ? 0.5 : -0.5;  // forward, then backwards
+    text += odom(0.1 * i, tv, 1.0 + 0.2 * i - 0.05) + flaser(0.1 * i, 0, 0, 1.0 + 0.2 * i);
+  }
+  text += "ODOM 0.6 0 0 0 0 0 2.2 nohost 0\n" + flaser(0.6, 0, 0, 2.2);  // stopped: no sign to trust
+  std::istringstream a(text), b(text);
+  const mapping::CarmenLog log = mapping::read_carmen_log(a, "reverse.clf");
+  const std::vector<CarmenVelocity> v = read_carmen_velocities(b, "reverse.clf");
+  ASSERT_EQ(v.size(), 7u);
+  EXPECT_DOUBLE_EQ(v[3].tv, -0.5);
+  EXPECT_DOUBLE_EQ(v[3].stamp, 1.55);
+  const CarmenInputs in = carmen_inputs_from_log(log, "reverse.clf", carmen_localizer_options(), v);
+  ASSERT_EQ(in.day.odometry.size(), 6u);
+  // Step i runs from scan i to i + 1; the ODOM messages stamped between them give its direction.
+  for (std::size_t i = 0; i < 6; ++i)
+    EXPECT_NEAR(in.day.odometry[i].ds, i < 2 ? 0.1 : i < 5 ? -0.1 : 0.1, 1e-9) << i;
+  EXPECT_EQ(in.steps_reversed, 3u);
+  // Without velocities (or with all of them 0, as intel and aces) the poses alone decide.
+  const CarmenInputs plain = carmen_inputs_from_log(log, "reverse.clf", carmen_localizer_options());
+  for (const auto& s : plain.day.odometry) EXPECT_NEAR(s.ds, 0.1, 1e-9);
+  EXPECT_EQ(plain.steps_reversed, 0u);
+
+  std::istringstream bad("ODOM 1 2 3 x\n");
+  try {
+    (void)read_carmen_velocities(bad, "bad.clf");
+    FAIL() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.clf:1:"), std::string::npos) << e.what();
+  }
+}
+
+/// The text of the first `scans` laser scans of a real log (and the lines between them).
+std::string excerpt_text(const std::string& name, std::size_t scans) {
   std::istringstream all(mapping::read_text_maybe_compressed(kCarmen / (name + ".clf.bz2")));
   std::string text, line;
   std::size_t n = 0;
@@ -112,19 +149,22 @@ mapping::CarmenLog excerpt(const std::string& name, std::size_t scans) {
     text += line + "\n";
     if (line.rfind("FLASER", 0) == 0) ++n;
   }
-  std::istringstream in(text);
-  return mapping::read_carmen_log(in, name);
+  return text;
 }
 
 struct ExcerptRun {
   evaluation::RelationEvaluation relations;
   ReferenceComparison reference;
   LocalizerCounters counters;
+  std::size_t steps_reversed = 0;
 };
 
-/// Map from the GMapping poses of the excerpt, localization of its scans from the first reference pose.
-ExcerptRun localize_excerpt(const std::string& name, std::size_t scans) {
-  const mapping::CarmenLog log = excerpt(name, scans);
+/// Map from the GMapping poses of the excerpt, localization of its scans from the first reference pose
+/// (with the likelihood-field tracker, or eq. 1's localizer).
+ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool likelihood = false) {
+  const std::string text = excerpt_text(name, scans);
+  std::istringstream log_text(text), velocity_text(text);
+  const mapping::CarmenLog log = mapping::read_carmen_log(log_text, name);
   const std::filesystem::path poses = kCarmen / (name + ".gmapping_poses_rawts.txt");
   const std::filesystem::path map_dir =
       std::filesystem::temp_directory_path() / ("perennial_carmen_localize_test_" + name);
@@ -135,12 +175,13 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans) {
   (void)mapping::build_map_from_carmen(log, map_dir, bo);
 
   const LocalizerOptions lo = carmen_localizer_options();
-  const CarmenInputs in = carmen_inputs_from_log(log, name + ".clf", lo);
+  const CarmenInputs in =
+      carmen_inputs_from_log(log, name + ".clf", lo, read_carmen_velocities(velocity_text, name));
   const filter::Trajectory reference = mapping::read_pose_file(poses);
   DriveOptions d;
   d.localizer = lo;
   d.initial_pose = filter::TimedPose{drive_time_of(in, reference[0].stamp), reference[0].pose};
-  DriveResult r = localize_day(in.day, map_dir, d);
+  DriveResult r = likelihood ? localize_carmen_likelihood(in, map_dir, d) : localize_day(in.day, map_dir, d);
   restore_log_stamps(in, r);
   std::filesystem::remove_all(map_dir);
 
@@ -156,6 +197,7 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans) {
   out.relations = evaluation::evaluate_relations(t, inside, ro);
   out.reference = compare_with_reference(r.records, reference, lo.divergence_m);
   out.counters = r.summary.counters;
+  out.steps_reversed = in.steps_reversed;
   return out;
 }
 
@@ -174,6 +216,29 @@ TEST(CarmenLocalizeRealTest, IntelExcerptOnItsGmappingMap) {
   EXPECT_EQ(r.reference.over_divergence, 0u);
   EXPECT_LT(r.reference.position_m.max, 0.5);
   EXPECT_GT(r.counters.accepted, r.counters.matches * 7 / 10);
+}
+
+TEST(CarmenLocalizeRealTest, Fr079ExcerptThroughItsReversingAndTurns) {
+  if (!std::filesystem::exists(kCarmen / "fr079.clf.bz2"))
+    GTEST_SKIP() << "needs " << (kCarmen / "fr079.clf.bz2").string() << " (the shared carmen data)";
+  // The first 960 scans (200 s) hold what made fr079 diverge: odometry 8-10 deg short of the robot's turn
+  // at 169 s and reversing logged as forward motion at 198.7-200.2 s (after the first scan). Under the
+  // sanitizers the first 420 (90 s, several turns).
+  const bool sanitized = std::getenv("PERENNIAL_SANITIZED") != nullptr;
+  const ExcerptRun r = localize_excerpt("fr079", sanitized ? 420 : 960, /*likelihood=*/true);
+  // The reversing at 198.7-200.2 s (the sanitized excerpt ends before it).
+  if (!sanitized) {
+    EXPECT_GT(r.steps_reversed, 20u);
+  }
+  ASSERT_GT(r.relations.used, sanitized ? 40u : 150u);  // 960 scans hold 197 relations
+  EXPECT_LE(r.relations.unusable, 2u);
+  // The whole log measures 0.041 +- 0.028 m (eq. 1 without the reverse fix: diverged, 9.1 m).
+  EXPECT_LT(r.relations.translation_m.mean, 0.05);
+  EXPECT_LT(r.relations.rotation_deg.mean, 1.0);
+  EXPECT_GT(r.reference.compared, sanitized ? 350u : 850u);  // GMapping gives 97 % of the scans a pose
+  EXPECT_EQ(r.reference.over_divergence, 0u);
+  EXPECT_LT(r.reference.position_m.max, 0.4);
+  EXPECT_GT(r.counters.accepted, r.counters.matches * 9 / 10);
 }
 
 }  // namespace

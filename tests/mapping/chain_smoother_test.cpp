@@ -97,6 +97,26 @@ TEST(ChainSmootherTest, HeldFirstFrameDoesNotMove) {
   EXPECT_GT(r.poses[1].x - p.truth[1].x, 0.02);
 }
 
+TEST(ChainSmootherTest, EstimatesTheScaleOfAShortChain) {
+  // Links 1 % short (a range or wheel-scale bias) and fixes of 2 cm noise: with the scale unknown it is
+  // found and the stiff chain averages the fixes; without it the chain bends between the fixes to meet
+  // them and keeps several centimetres of error.
+  std::mt19937_64 rng(5);
+  Path p = make_path(300, 0.02, rng);
+  for (ChainLink& l : p.links)
+    l.T_prev_cur = Pose2{0.99 * l.T_prev_cur.x, 0.99 * l.T_prev_cur.y, l.T_prev_cur.yaw};
+  std::vector<Pose2> guess{p.truth.front()};
+  for (const ChainLink& l : p.links) guess.push_back(guess.back().compose(l.T_prev_cur));
+  ChainSmootherOptions o;
+  const ChainSmootherResult plain = smooth_chain(guess, p.stamps, p.links, {}, p.fixes, kLever, false, o);
+  o.estimate_scale = true;
+  const ChainSmootherResult scaled = smooth_chain(guess, p.stamps, p.links, {}, p.fixes, kLever, false, o);
+  EXPECT_DOUBLE_EQ(plain.scale, 1.0);
+  EXPECT_NEAR(scaled.scale, 1.0 / 0.99, 1e-3);
+  EXPECT_LT(mean_error(scaled.poses, p.truth), 0.5 * 0.02);
+  EXPECT_GT(mean_error(plain.poses, p.truth), 3.0 * mean_error(scaled.poses, p.truth));
+}
+
 TEST(ChainSmootherTest, BadInputThrows) {
   const std::vector<Pose2> two(2);
   const std::vector<double> stamps{0.0, 1.0};
@@ -106,6 +126,9 @@ TEST(ChainSmootherTest, BadInputThrows) {
   EXPECT_THROW((void)smooth_chain(two, stamps, link, {}, bad, {}, false), OptionsError);
   ChainSmootherOptions o;
   o.max_iterations = 0;
+  EXPECT_THROW((void)smooth_chain(two, stamps, link, {}, {}, {}, false, o), OptionsError);
+  o = {};
+  o.scale_prior_sigma = 0.0;
   EXPECT_THROW((void)smooth_chain(two, stamps, link, {}, {}, {}, false, o), OptionsError);
 }
 

@@ -134,6 +134,49 @@ TEST(MappingTest, ElasticChainOnRtkFixesRecoversTheTruePoses) {
   EXPECT_GE(builder.report().buffers, 4u);  // 160 frames: windows of 20 new frames after a lag of 40
 }
 
+/// Mean position error of the chain relative to its first frame (a chain without GPS starts anywhere).
+double relative_error(const std::vector<filter::TimedPose>& poses, const std::vector<Pose2>& truth) {
+  double sum = 0.0;
+  const Pose2 p0 = poses.front().pose.inverse(), t0 = truth.front().inverse();
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const Pose2 a = p0.compose(poses[i].pose), b = t0.compose(truth[i]);
+    sum += std::hypot(a.x - b.x, a.y - b.y);
+  }
+  return sum / static_cast<double>(poses.size());
+}
+
+TEST(MappingTest, ScanToLocalMapChainFollowsTheTruth) {
+  // The chain alone (no GPS) on drifting odometry, each scan matched on the sub-map of the last 10
+  // keyframes: a wrong transform between the keyframes, the sub-map and the link would show as a
+  // chain far from the truth.
+  const Drive d = make_drive(160, 11);
+  MapBuilderOptions o;
+  o.project = false;
+  o.source = PoseSource::kMatchedOnly;
+  o.local_map_keyframes = 10;
+  MapBuilder local(nullptr, o);
+  o.local_map_keyframes = 1;
+  MapBuilder scan(nullptr, o);
+  for (const ScanInput& in : d.inputs) {
+    local.add(in);
+    scan.add(in);
+  }
+  local.finish();
+  scan.finish();
+  // 160 scans 0.25 m apart: a keyframe every 0.5 m of motion is every second or third scan.
+  EXPECT_GE(local.report().keyframes, 53u);
+  EXPECT_LE(local.report().keyframes, 81u);
+  EXPECT_EQ(scan.report().keyframes, 0u);
+  EXPECT_EQ(local.report().matches_rejected, 0u);
+  std::vector<filter::TimedPose> odometry;
+  for (const ScanInput& in : d.inputs) odometry.push_back({in.scan.stamp, in.odometry});
+  const double e_local = relative_error(local.scan_poses(), d.truth);
+  const double e_scan = relative_error(scan.scan_poses(), d.truth);
+  EXPECT_LT(e_local, 0.02);
+  EXPECT_LT(e_local, 0.1 * relative_error(odometry, d.truth));  // the odometry drifts by metres
+  EXPECT_LT(e_local, e_scan + 0.005);
+}
+
 TEST(MappingTest, BufferOverlapFrameIsProjectedOnce) {
   // With given poses every frame is projected once; the matched build projects each frame once too:
   // a single hit cell seen by every frame reads 50 + frames * delta (clamped) in both.

@@ -23,8 +23,10 @@ struct SceneMap {
     for (double x = -30; x <= 30; x += 1.0)
       for (int pass = 0; pass < 2; ++pass) {
         const Pose2 T{x, pass == 0 ? 0.3 : -0.3, pass == 0 ? 0.0 : M_PI};
-        // Plain rays (no free margin): this measures the matcher, not the map update's trade-offs.
-        map::apply_map_frame(cache, map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T, {0.0}), {});
+        // Plain rays (no free margin, no guard band): this measures the matcher, not the map update's
+        // trade-offs.
+        map::apply_map_frame(
+            cache, map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T, {0.0, 0}), {});
       }
   }
 };

@@ -42,10 +42,12 @@ struct SimulatedDay {
 
 // What is measured: (1) the offset is recovered: from every offset prediction the matcher lands on the scan's
 // own optimum on this map (the answer from the true pose) within 1 cm and 0.1 deg (measured: 0.1 mm);
-// (2) that optimum against the simulator's truth, which the matcher cannot see past: measured on this
-// drive mean 4.6 cm, worst 7.9 cm, mostly across the alley (east), on a map made at the true poses from
-// the same drive. Half a cell of it is the 10 cm quantization of one-sided walls; the rest is not yet
-// explained (issue #4 note) -- the bound below holds what is measured, not the 1 cm goal.
+// (2) that optimum against the simulator's truth, which the matcher cannot see past: on this 80 m drive
+// mean 4.6 cm, worst 7.9 cm, on a map made at the true poses from the same drive. The points themselves
+// are unbiased (placed at the true pose they lie on the simulated surfaces: 0.5 mm mean, scale 7e-5); the
+// offset is the map's: rays of a scan free cells in front of surfaces they graze, so the occupied band sits
+// behind the surface as seen from the drive (map_frame.hpp, hit_guard_cells: on a full day 3.9 cm without
+// the guard band, 2.8 cm with it, 1.2 cm on a map of hits alone). The bound holds what is measured.
 TEST(SimulatedScanMatch, RecoversAKnownOffsetWithinOneCentimetreAndATenthOfADegree) {
   SimulatedDay d;
   const localization::LocalizerOptions options;
@@ -86,8 +88,9 @@ TEST(SimulatedScanMatch, RecoversAKnownOffsetWithinOneCentimetreAndATenthOfADegr
       EXPECT_TRUE(m.accepted) << "scan " << k << " index " << m.index;
       const double e_xy = std::hypot(m.pose.x - own.pose.x, m.pose.y - own.pose.y);
       const double e_yaw = std::abs(normalize_angle(m.pose.yaw - own.pose.yaw)) * 180.0 / M_PI;
-      EXPECT_LT(e_xy, 0.01) << "scan " << k << " at t=" << scan.stamp << " offset (" << off.x << ", " << off.y
-                            << ", " << off.yaw << ")";
+      EXPECT_LT(e_xy, 0.01) << "index " << m.index << " vs own " << own.index << " second "
+                            << m.second_best_index << " scan " << k << " at t=" << scan.stamp << " offset ("
+                            << off.x << ", " << off.y << ", " << off.yaw << ")";
       EXPECT_LT(e_yaw, 0.1) << "scan " << k << " at t=" << scan.stamp;
       worst_xy = std::max(worst_xy, e_xy);
       worst_yaw = std::max(worst_yaw, e_yaw);

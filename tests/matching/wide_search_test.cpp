@@ -37,7 +37,7 @@ struct SceneMap {
     for (double x = -30; x <= 30; x += 1.0) {
       const Pose2 T{x, 0.0, 0.0};
       map::apply_map_frame(cache,
-                           map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T, {0.0}), {});
+                           map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T, {0.0, 0}), {});
     }
   }
 };

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "perennial/core/error.hpp"
 #include "perennial/filter/odometry.hpp"
@@ -13,11 +14,21 @@
 #include "perennial/map/tile_store.hpp"
 
 namespace perennial::localization {
+namespace {
+
+double process_cpu_seconds() {
+  timespec ts{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+}  // namespace
 
 DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_dir,
                          const DriveOptions& options) {
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
+  const double cpu_start = process_cpu_seconds();
   options.localizer.validate();
   DriveResult result;
   DriveSummary& s = result.summary;
@@ -116,6 +127,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   // Summary.
   s.scans = result.records.size();
   s.counters = localizer->counters();
+  s.sub_maps_assembled = localizer->sub_maps_assembled();
   std::vector<double> lat, lon, yaw;
   for (const auto& r : result.records) {
     if (!r.truth) continue;
@@ -133,6 +145,8 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.processing_s =
       in.read_seconds + in.decode_seconds + std::chrono::duration<double>(Clock::now() - wall_start).count();
   s.real_time_factor = s.processing_s > 0 ? s.drive_duration_s / s.processing_s : 0.0;
+  s.cpu_time_s = in.read_cpu_seconds + in.decode_cpu_seconds + (process_cpu_seconds() - cpu_start);
+  s.real_time_factor_cpu = s.cpu_time_s > 0 ? s.drive_duration_s / s.cpu_time_s : 0.0;
   return result;
 }
 

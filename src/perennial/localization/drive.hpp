@@ -52,8 +52,13 @@ struct DriveSummary {
   bool diverged = false;         ///< the error ever exceeded divergence_m
   double drive_duration_s = 0.0;
   double processing_s = 0.0;
-  double real_time_factor = 0.0;     ///< drive duration / processing time
-  double ground_truth_rms_m = -1.0;  ///< RTK filter vs simulator truth (simulated days), -1 if unknown
+  double real_time_factor = 0.0;  ///< drive duration / processing time
+  /// The same in CPU time of the process (what one core spends, whatever else the machine runs): the
+  /// inputs' reading and decoding plus the drive.
+  double cpu_time_s = 0.0;
+  double real_time_factor_cpu = 0.0;   ///< drive duration / cpu_time_s
+  std::size_t sub_maps_assembled = 0;  ///< sub-maps built for the matches (fewer when reused)
+  double ground_truth_rms_m = -1.0;    ///< RTK filter vs simulator truth (simulated days), -1 if unknown
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::size_t scans_time_backwards = 0;

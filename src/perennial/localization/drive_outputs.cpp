@@ -82,6 +82,9 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "drive_duration_s" << YAML::Value << s.drive_duration_s;
   out << YAML::Key << "time_taken_s" << YAML::Value << s.processing_s;
   out << YAML::Key << "real_time_factor" << YAML::Value << s.real_time_factor;
+  out << YAML::Key << "cpu_time_s" << YAML::Value << s.cpu_time_s;
+  out << YAML::Key << "real_time_factor_cpu" << YAML::Value << s.real_time_factor_cpu;
+  out << YAML::Key << "sub_maps_assembled" << YAML::Value << s.sub_maps_assembled;
   if (s.ground_truth_rms_m >= 0)
     out << YAML::Key << "rtk_filter_rms_vs_truth_m" << YAML::Value << s.ground_truth_rms_m;
   out << YAML::Key << "stage_seconds" << YAML::Value << YAML::BeginMap;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 
+#include "perennial/core/error.hpp"
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/sub_map.hpp"
 #include "perennial/matching/matching_index.hpp"
@@ -36,6 +37,7 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
       last_match_stamp_(initial_stamp),
       integrity_(options.integrity) {
   options_.validate();
+  if (!(options_.submap_reuse_m >= 0.0)) throw OptionsError("submap_reuse_m must be >= 0");
   filter_.initialize(initial_pose, options_.initial_covariance);
 }
 
@@ -118,8 +120,7 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
   const Pose2 predicted = filter_.pose();
   const double radius = options_.max_point_range_m + options_.submap_margin_m;
   const auto t1 = Clock::now();
-  cache_.require_disc({predicted.x, predicted.y}, radius);
-  const map::SubMap sub = map::SubMap::assemble(cache_, {predicted.x, predicted.y}, radius);
+  const map::SubMap& sub = sub_map_around({predicted.x, predicted.y}, radius);
   const auto t2 = Clock::now();
   const matching::ScanMatch m = matcher_.match(sub, v, predicted, filter_.pose_covariance(), rng_);
   times_.sub_map += std::chrono::duration<double>(t2 - t1).count();
@@ -190,11 +191,32 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     const map::MapUpdateStats s =
         map::apply_map_frame(cache_, map::build_map_frame(cache_.grid(), v, filter_.pose()), u);
     times_.map_update += seconds_since(t3);
+    sub_map_valid_ = false;  // the tiles changed under the kept sub-map
     counters_.cells_changed += s.changed_cells;
     ++counters_.map_updates;
     distance_since_update_ = 0.0;
     out.map_updated = true;
   }
+}
+
+const map::SubMap& Localizer::sub_map_around(Vec2 center, double radius) {
+  // The tiles of the disc count as used at every match (the cache's eviction sees the same use either way).
+  cache_.require_disc(center, radius);
+  if (sub_map_valid_) {
+    // Holds the rectangle SubMap::assemble(cache_, center, radius) would make: same cells, same values.
+    const map::TileGrid& grid = cache_.grid();
+    const map::CellIndex lo = grid.cell_of({center.x - radius, center.y - radius});
+    const map::CellIndex hi = grid.cell_of({center.x + radius, center.y + radius});
+    const map::CellIndex o = sub_map_.origin();
+    if (lo.x >= o.x && lo.y >= o.y && hi.x < o.x + sub_map_.width() && hi.y < o.y + sub_map_.height())
+      return sub_map_;
+  }
+  const double wide = radius + options_.submap_reuse_m;
+  if (options_.submap_reuse_m > 0.0) cache_.require_disc(center, wide);
+  sub_map_ = map::SubMap::assemble(cache_, center, wide);
+  sub_map_valid_ = true;
+  ++sub_maps_assembled_;
+  return sub_map_;
 }
 
 bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint,
@@ -215,6 +237,7 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   const double sub_radius = radius + options_.max_point_range_m + options_.submap_margin_m;
   cache_.require_disc(center, sub_radius);
   const map::SubMap sub = map::SubMap::assemble(cache_, center, sub_radius);
+  sub_map_valid_ = false;  // tracking restarts elsewhere
   matching::WideSearchOptions w = r.search;
   w.radius_m = radius;
   w.yaw_half_range_rad = r.yaw_half_range_rad;

@@ -11,6 +11,7 @@
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/localization/localizer_options.hpp"
+#include "perennial/map/sub_map.hpp"
 #include "perennial/map/tile_cache.hpp"
 
 namespace perennial::localization {
@@ -88,14 +89,21 @@ class Localizer {
   [[nodiscard]] const LocalizerCounters& counters() const { return counters_; }
   [[nodiscard]] const std::vector<LostEvent>& lost_events() const { return lost_events_; }
   [[nodiscard]] IntegrityState state() const { return integrity_.state(); }
+  /// Sub-maps assembled so far (with submap_reuse_m > 0 fewer than matches).
+  [[nodiscard]] std::size_t sub_maps_assembled() const { return sub_maps_assembled_; }
 
  private:
   OccupancyVector thinned(const OccupancyVector& scan);
   /// One wide-search attempt of a lost localizer; true when it found the vehicle.
   bool try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp);
   void track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out);
+  /// The sub-map holding the square of `radius` around `center`: the kept one when it holds it and the map
+  /// has not changed since, else a new one, `submap_reuse_m` wider (LocalizerOptions::submap_reuse_m).
+  const map::SubMap& sub_map_around(Vec2 center, double radius);
 
   map::TileCache& cache_;
+  map::SubMap sub_map_;         ///< kept between matches (sub_map_around)
+  bool sub_map_valid_ = false;  ///< false after a map update or a recovery
   LocalizerOptions options_;
   matching::ScanMatcher matcher_;
   filter::PoseFilter filter_;
@@ -108,6 +116,7 @@ class Localizer {
   std::size_t gated_run_ = 0;
   LocalizerCounters counters_;
   StageTimes times_;
+  std::size_t sub_maps_assembled_ = 0;
   IntegrityMonitor integrity_;
   double last_recovery_attempt_ = 0.0;
   std::vector<LostEvent> lost_events_;

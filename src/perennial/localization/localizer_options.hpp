@@ -48,8 +48,14 @@ struct LocalizerOptions {
   map::MapUpdateOptions map_update;  ///< delta = 6 (paper)
   double max_point_range_m = 40.0;   ///< points farther than this are not matched (sparse, blurred)
   double submap_margin_m = 3.0;      ///< sub-map radius = max_point_range_m + margin
-  std::size_t max_points = 6000;     ///< occupancy vector thinned to at most this many points (0: all)
-  double divergence_m = 1.0;         ///< "diverged" when the position error ever exceeds this [m]
+  /// The sub-map is assembled this much wider and reused by the following matches while the disc they
+  /// need (radius max_point_range_m + submap_margin_m around the prediction) stays inside it and the map
+  /// has not changed (a map update, a recovery): every cell a fresh sub-map would hold reads the same
+  /// (only a point beyond a fresh one's edge, more than submap_margin_m past the scan range, would read
+  /// its cell instead of unknown). 0: no wider (kept only while the car stands). Must be >= 0.
+  double submap_reuse_m = 6.0;
+  std::size_t max_points = 6000;  ///< occupancy vector thinned to at most this many points (0: all)
+  double divergence_m = 1.0;      ///< "diverged" when the position error ever exceeds this [m]
   /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Measured: 1 m /
   /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
   /// three); 0.3 m / 2 deg does not, but cannot absorb an RTK start more than ~1 m off (day 4 of seed 1).

@@ -14,7 +14,8 @@ namespace {
 
 /// Marks free every cell the segment a -> b crosses before the cell holding b (Amanatides & Woo traversal,
 /// so no crossed cell is skipped, unlike Bresenham on a corner). Coordinates in cells relative to the frame.
-void trace_free(MapFrame& f, double ax, double ay, double bx, double by) {
+void trace_free(MapFrame& f, const std::vector<std::uint8_t>& guarded, double ax, double ay, double bx,
+                double by) {
   auto ix = static_cast<std::int64_t>(std::floor(ax)), iy = static_cast<std::int64_t>(std::floor(ay));
   const auto ex = static_cast<std::int64_t>(std::floor(bx)), ey = static_cast<std::int64_t>(std::floor(by));
   const double dx = bx - ax, dy = by - ay;
@@ -29,8 +30,9 @@ void trace_free(MapFrame& f, double ax, double ay, double bx, double by) {
   std::int64_t steps = std::abs(ex - ix) + std::abs(ey - iy);
   while (steps-- >= 0 && !(ix == ex && iy == ey)) {
     if (ix >= 0 && iy >= 0 && ix < f.width && iy < f.height) {
-      FrameCell& c = f.cells[static_cast<std::size_t>(iy) * f.width + ix];
-      if (c != FrameCell::kHit) c = FrameCell::kFree;
+      const std::size_t k = static_cast<std::size_t>(iy) * f.width + ix;
+      if (f.cells[k] != FrameCell::kHit && (guarded.empty() || guarded[k] == 0))
+        f.cells[k] = FrameCell::kFree;
     }
     if (t_x < t_y) {
       t_x += t_dx;
@@ -77,15 +79,29 @@ MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, cons
     const CellIndex c = grid.cell_of(w);
     f.cells[static_cast<std::size_t>(c.y - lo.y) * f.width + (c.x - lo.x)] = FrameCell::kHit;
   }
-  const double sx = sensor.x * inv - static_cast<double>(lo.x), sy = sensor.y * inv - static_cast<double>(lo.y);
+  // The guard band around the hits (MapFrameOptions::hit_guard_cells): no ray of this scan frees it.
+  std::vector<std::uint8_t> guarded;
+  if (const int g = options.hit_guard_cells; g > 0) {
+    guarded.assign(f.cells.size(), 0);
+    for (const Vec2& w : hits) {
+      const CellIndex c = grid.cell_of(w);
+      const int x = static_cast<int>(c.x - lo.x), y = static_cast<int>(c.y - lo.y);
+      for (int v = std::max(0, y - g); v <= std::min(f.height - 1, y + g); ++v)
+        for (int u = std::max(0, x - g); u <= std::min(f.width - 1, x + g); ++u)
+          guarded[static_cast<std::size_t>(v) * f.width + u] = 1;
+    }
+  }
+  const double sx = sensor.x * inv - static_cast<double>(lo.x),
+               sy = sensor.y * inv - static_cast<double>(lo.y);
   const double margin_cells = options.free_margin_m * inv;
   for (std::size_t i = 0; i < hits.size(); ++i) {
-    const double hx = hits[i].x * inv - static_cast<double>(lo.x), hy = hits[i].y * inv - static_cast<double>(lo.y);
+    const double hx = hits[i].x * inv - static_cast<double>(lo.x),
+                 hy = hits[i].y * inv - static_cast<double>(lo.y);
     const double dx = hx - sx, dy = hy - sy, len = std::hypot(dx, dy);
     const double start = static_cast<double>(from[i]) * len, end = len - margin_cells;
     if (end <= start || len <= 0.0) continue;
     const double ux = dx / len, uy = dy / len;
-    trace_free(f, sx + ux * start, sy + uy * start, sx + ux * end, sy + uy * end);
+    trace_free(f, guarded, sx + ux * start, sy + uy * start, sx + ux * end, sy + uy * end);
   }
   return f;
 }
@@ -107,11 +123,13 @@ MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const Ma
       bool changed = false;
       for (std::int64_t gy = y0; gy <= y1; ++gy) {
         for (std::int64_t gx = x0; gx <= x1; ++gx) {
-          const FrameCell v = frame.at(static_cast<int>(gx - frame.origin.x), static_cast<int>(gy - frame.origin.y));
+          const FrameCell v =
+              frame.at(static_cast<int>(gx - frame.origin.x), static_cast<int>(gy - frame.origin.y));
           if (v == FrameCell::kUnknown) continue;
           (v == FrameCell::kHit ? stats.hit_cells : stats.free_cells)++;
           if (tile == nullptr) tile = &cache.require({tx, ty});  // only tiles the frame observes are touched
-          const std::size_t i = static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(gx - first.x);
+          const std::size_t i =
+              static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(gx - first.x);
           if (options.respect_mask && tile->has_mask() && tile->fixed[i] != 0) {
             ++stats.masked_cells;
             continue;

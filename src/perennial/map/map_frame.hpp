@@ -46,6 +46,17 @@ struct MapFrameOptions {
   /// Cells this close to the hit are not freed by its ray: a ray grazing a wall crosses the wall's own
   /// cells just before its hit, and freeing them would erase walls seen at a shallow angle [m].
   double free_margin_m = 0.15;
+  /// Cells within this many cells (8-neighbourhood rings) of a hit of the same scan are not freed either.
+  /// Why: a ray grazing a surface crosses the cells just in front of it far from its own hit (the margin
+  /// above does not reach them), so over many scans the near side of every surface is eroded and the
+  /// occupied band sits behind the true surface, as seen from where the car drove; a scan matched on such a
+  /// map lands a few centimetres off. Measured (simulated day-1 map at the true poses): matched pose vs truth
+  /// 3.9 cm mean without the guard, 2.8 cm with 2 (1.2 cm on a map of hits alone); day 2 localized on it,
+  /// --update none: lateral std 5.3 -> 4.3 cm, longitudinal 6.3 -> 4.5 cm, accepted 295 -> 360 of 410;
+  /// day 9: lateral 3.8 -> 3.0 cm. Off by default for now: with it the map-only kidnapping test is no longer
+  /// detected (the better map explains a scan at the stale pose well enough), and the 23-day cases with map
+  /// update have not been run with it. 0 disables it.
+  int hit_guard_cells = 0;
 };
 
 /// Builds the map frame of an occupancy vector seen from the car pose T_map_car. Rays free cells from where
@@ -59,7 +70,8 @@ MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const Ma
 /// Eq. 2 for one cell.
 constexpr std::uint8_t update_cell(std::uint8_t v_tile, FrameCell v_frame, int delta) {
   if (v_frame == FrameCell::kFree) return static_cast<std::uint8_t>(v_tile > delta ? v_tile - delta : 0);
-  if (v_frame == FrameCell::kHit) return static_cast<std::uint8_t>(v_tile + delta < 100 ? v_tile + delta : 100);
+  if (v_frame == FrameCell::kHit)
+    return static_cast<std::uint8_t>(v_tile + delta < 100 ? v_tile + delta : 100);
   return v_tile;
 }
 

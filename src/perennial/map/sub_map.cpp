@@ -36,12 +36,20 @@ SubMap SubMap::assemble(const TileCache& cache, CellIndex origin, int width, int
       const std::int64_t x0 = std::max(first.x, origin.x), x1 = std::min(first.x + n - 1, last.x);
       const std::int64_t y0 = std::max(first.y, origin.y), y1 = std::min(first.y + n - 1, last.y);
       for (std::int64_t gy = y0; gy <= y1; ++gy) {
-        const std::size_t src = static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(x0 - first.x);
+        const std::size_t src =
+            static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(x0 - first.x);
         std::uint8_t* dst = &sub.cells_[static_cast<std::size_t>(gy - origin.y) * width + (x0 - origin.x)];
         const std::size_t count = static_cast<std::size_t>(x1 - x0 + 1);
-        std::copy_n(&tile->occupancy[src], count, dst);
-        if (tile->has_mask())
-          for (std::size_t i = 0; i < count; ++i) dst[i] = static_cast<std::uint8_t>(dst[i] | (tile->fixed[src + i] ? kFixedBit : 0));
+        const std::uint8_t* __restrict occ = tile->occupancy.data() + src;
+        std::uint8_t* __restrict out = dst;
+        if (tile->has_mask()) {
+          // One pass, branch-free (the compiler vectorizes it): the occupancy byte and the fixed bit.
+          const std::uint8_t* __restrict fixed = tile->fixed.data() + src;
+          for (std::size_t i = 0; i < count; ++i)
+            out[i] = static_cast<std::uint8_t>(occ[i] | (fixed[i] != 0 ? kFixedBit : 0));
+        } else {
+          std::copy_n(occ, count, out);
+        }
       }
     }
   }

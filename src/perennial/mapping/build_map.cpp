@@ -249,6 +249,7 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
   }
   options.builder.scan_to_scan.icp_prior_sigma_xy_m = options.carmen_icp_prior_sigma_xy_m;
   options.builder.scan_to_scan.icp_prior_sigma_yaw_rad = options.carmen_icp_prior_sigma_yaw_rad;
+  options.builder.local_map_keyframes = options.carmen_local_map_keyframes;
   std::optional<map::TileStore> store;
   std::optional<map::TileCache> cache;
   if (!map_dir.empty()) {

@@ -33,6 +33,12 @@ struct BuildMapOptions {
   /// with this weak prior the bias is gone (+0.003 deg) and the error 2.2 m.
   double carmen_icp_prior_sigma_xy_m = 0.2;
   double carmen_icp_prior_sigma_yaw_rad = 0.05;
+  /// For .clf logs, scan-to-local-map matching (MapBuilderOptions::local_map_keyframes): the chain of
+  /// scan-to-scan matches alone drifts open-loop; on the sub-map of the last 20 keyframes (0.5 m / 0.25
+  /// rad apart) the relations error (trans mean) went intel 1.353 -> 0.225 m, aces 0.649 -> 0.089 m,
+  /// fr079 0.907 -> 0.069 m (published scan matching: 0.220, 0.173, 0.258); 10 keyframes 0.3 m apart:
+  /// 0.432, 0.332, 0.085; 40: 0.206, 0.290, 0.143.
+  std::size_t carmen_local_map_keyframes = 20;
   /// Given carmen poses are used for scans stamped within this of a pose [s] (no interpolation: the
   /// GMapping poses are ~3 s apart).
   double given_pose_tolerance_s = 1e-3;

@@ -16,6 +16,7 @@ void ChainSmootherOptions::validate() const {
   if (!(tolerance_m > 0.0)) throw OptionsError("chain smoother: tolerance_m must be > 0");
   if (!(heading_prior_sigma_rad > 0.0))
     throw OptionsError("chain smoother: heading_prior_sigma_rad must be > 0 (inf = off)");
+  if (!(scale_prior_sigma > 0.0)) throw OptionsError("chain smoother: scale_prior_sigma must be > 0");
 }
 
 namespace {
@@ -25,21 +26,42 @@ using Triplets = std::vector<Eigen::Triplet<double>>;
 /// Accumulates J^T W J and J^T W r for residual blocks touching at most two frames.
 class Normal {
  public:
-  Normal(std::size_t frames, bool hold_first) : hold_(hold_first), n_(frames) {
-    const std::size_t unknowns = 3 * (frames - (hold_first ? 1 : 0));
+  /// `scale`: one more unknown (the last), shared by every residual that passes a scale Jacobian.
+  Normal(std::size_t frames, bool hold_first, bool scale) : hold_(hold_first), n_(frames) {
+    const std::size_t unknowns = 3 * (frames - (hold_first ? 1 : 0)) + (scale ? 1 : 0);
     g_ = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(unknowns));
+    scale_ = scale ? static_cast<int>(unknowns) - 1 : -1;
   }
+  [[nodiscard]] int scale_offset() const { return scale_; }
   [[nodiscard]] std::size_t unknowns() const { return static_cast<std::size_t>(g_.size()); }
   /// Column offset of frame j, -1 when held.
   [[nodiscard]] int offset(std::size_t j) const {
     if (hold_ && j == 0) return -1;
     return static_cast<int>(3 * (j - (hold_ ? 1 : 0)));
   }
-  /// Residual r (dim d) with Jacobians Ja (d x 3) on frame a and Jb on frame b (b may equal npos).
+  /// Residual r (dim d) with Jacobians Ja (d x 3) on frame a and Jb on frame b (either may be npos) and,
+  /// optionally, Js on the scale.
   template <int D>
   void add(const Eigen::Matrix<double, D, 1>& r, const Eigen::Matrix<double, D, D>& W, std::size_t a,
-           const Eigen::Matrix<double, D, 3>& Ja, std::size_t b, const Eigen::Matrix<double, D, 3>& Jb) {
-    const int oa = offset(a), ob = b < n_ ? offset(b) : -1;
+           const Eigen::Matrix<double, D, 3>& Ja, std::size_t b, const Eigen::Matrix<double, D, 3>& Jb,
+           const Eigen::Matrix<double, D, 1>* Js = nullptr) {
+    const int oa = a < n_ ? offset(a) : -1, ob = b < n_ ? offset(b) : -1;
+    if (Js != nullptr && scale_ >= 0) {  // the scale column: its diagonal, gradient and cross terms
+      const Eigen::Matrix<double, 1, D> JsW = Js->transpose() * W;
+      t_.emplace_back(scale_, scale_, JsW * *Js);
+      g_(scale_) += JsW * r;
+      const auto cross = [&](int o, const Eigen::Matrix<double, D, 3>& J) {
+        if (o < 0) return;
+        const Eigen::Matrix<double, 1, 3> c = JsW * J;
+        for (int k = 0; k < 3; ++k)
+          if (c(k) != 0.0) {
+            t_.emplace_back(scale_, o + k, c(k));
+            t_.emplace_back(o + k, scale_, c(k));
+          }
+      };
+      cross(oa, Ja);
+      cross(ob, Jb);
+    }
     const Eigen::Matrix<double, 3, D> JaW = Ja.transpose() * W;
     if (oa >= 0) {
       put(oa, oa, JaW * Ja);
@@ -73,6 +95,7 @@ class Normal {
         if (m(r, c) != 0.0) t_.emplace_back(r0 + r, c0 + c, m(r, c));
   }
   bool hold_;
+  int scale_ = -1;
   std::size_t n_;
   Triplets t_;
   Eigen::VectorXd g_;
@@ -118,21 +141,26 @@ ChainSmootherResult smooth_chain(std::span<const Pose2> initial, std::span<const
                             ? 0.0
                             : 1.0 / (options.heading_prior_sigma_rad * options.heading_prior_sigma_rad);
   std::vector<Pose2>& P = res.poses;
+  // The scale needs links of some length to be observable; with one frame there is none.
+  const bool scaled = options.estimate_scale && n >= 2;
+  double k = 0.0;  // the links' scale is 1 + k
   for (res.iterations = 1; res.iterations <= options.max_iterations; ++res.iterations) {
-    Normal ne(n, hold_first);
+    Normal ne(n, hold_first, scaled);
     // Links: r = rel(P_a, P_b) - z, rel = (R_a^T (t_b - t_a), yaw_b - yaw_a).
     for (std::size_t j = 0; j + 1 < n; ++j) {
       const Pose2& A = P[j];
       const Pose2& B = P[j + 1];
       const double c = std::cos(A.yaw), s = std::sin(A.yaw), dx = B.x - A.x, dy = B.y - A.y;
       const ChainLink& z = links[j];
-      const Eigen::Vector3d r(c * dx + s * dy - z.T_prev_cur.x, -s * dx + c * dy - z.T_prev_cur.y,
+      const Eigen::Vector3d r(c * dx + s * dy - (1.0 + k) * z.T_prev_cur.x,
+                              -s * dx + c * dy - (1.0 + k) * z.T_prev_cur.y,
                               normalize_angle(B.yaw - A.yaw - z.T_prev_cur.yaw));
+      const Eigen::Vector3d Js(-z.T_prev_cur.x, -z.T_prev_cur.y, 0.0);
       Eigen::Matrix3d Ja, Jb;
       Ja << -c, -s, -s * dx + c * dy, s, -c, -c * dx - s * dy, 0, 0, -1;
       Jb << c, s, 0, -s, c, 0, 0, 0, 1;
       const Eigen::Matrix3d W = z.sigma.cwiseProduct(z.sigma).cwiseInverse().asDiagonal();
-      ne.add<3>(r, W, j, Ja, j + 1, Jb);
+      ne.add<3>(r, W, j, Ja, j + 1, Jb, scaled ? &Js : nullptr);
     }
     // Fixes: antenna of the interpolated pose, A(P) = t + R(yaw) lever.
     for (const Bracket& b : used) {
@@ -173,6 +201,12 @@ ChainSmootherResult smooth_chain(std::span<const Pose2> initial, std::span<const
         ne.add<1>(ry, Eigen::Matrix<double, 1, 1>(1.0), 0, Jy, kNone, Jy);
       }
     }
+    if (scaled) {  // the scale's prior spring, on the scale column alone
+      const Eigen::Matrix<double, 1, 1> r(k),
+          W(1.0 / (options.scale_prior_sigma * options.scale_prior_sigma)), Js(1.0);
+      const Eigen::Matrix<double, 1, 3> none = Eigen::Matrix<double, 1, 3>::Zero();
+      ne.add<1>(r, W, kNone, none, kNone, none, &Js);
+    }
     const std::optional<Eigen::VectorXd> dx = ne.solve();
     if (!dx) break;  // singular (e.g. one frame, no fix): keep the guess
     double moved = 0.0;
@@ -182,9 +216,11 @@ ChainSmootherResult smooth_chain(std::span<const Pose2> initial, std::span<const
       P[j] = Pose2{P[j].x + (*dx)(o), P[j].y + (*dx)(o + 1), normalize_angle(P[j].yaw + (*dx)(o + 2))};
       moved = std::max(moved, std::hypot((*dx)(o), (*dx)(o + 1)));
     }
+    if (scaled) k += (*dx)(ne.scale_offset());
     if (moved < options.tolerance_m) break;
   }
   res.iterations = std::min(res.iterations, options.max_iterations);
+  res.scale = 1.0 + k;
   double sse = 0.0;
   for (const Bracket& b : used) {
     const Pose2& A = P[b.a];

@@ -12,7 +12,8 @@
 // filter's heading (it only fixes the heading where the fixes cannot: standing still). The rest position
 // minimises
 //     E = 1/2 sum_links |z_j - (P_{j-1}^-1 P_j)|^2_{S_j} + 1/2 sum_fixes |g_k - A(P(t_k))|^2 / s^2_k
-//         + 1/2 sum_frames (yaw_j - yaw_g_j)^2 / s^2_yaw
+//         + 1/2 sum_frames (yaw_j - yaw_g_j)^2 / s^2_yaw   (+ 1/2 k^2 / s^2_k with estimate_scale, the
+//         link translations then read (1 + k) z_j)
 // solved by Gauss-Newton on the sparse (block-tridiagonal) normal equations. With infinitely stiff links
 // it is the rigid relaxation. Frames already projected onto the tiles are held fixed (the first frame of a
 // window), so the windows of a fixed-lag run join without seams.
@@ -29,7 +30,13 @@ struct ChainSmootherOptions {
   int max_iterations = 8;
   double tolerance_m = 1e-6;              ///< stop when a step moves no frame by more than this [m]
   double heading_prior_sigma_rad = 0.05;  ///< weak spring of every frame's yaw to the filter's heading
-  void validate() const;                  ///< throws OptionsError
+  /// One more unknown per window: a scale (1 + k) on every link's translation. A chain that is short or
+  /// long by a constant factor (wheel scale in an odometry prior, a range bias: on simulated day 1 the
+  /// matched chain was 0.19 % short) otherwise meets the fixes of a 300-frame window 0.26 m off, and the
+  /// springs spread that over the links as a sawtooth.
+  bool estimate_scale = false;
+  double scale_prior_sigma = 0.01;  ///< spring of k to 0 (the scale is 1 unless the fixes say otherwise)
+  void validate() const;            ///< throws OptionsError
 };
 
 /// A link of the chain: the relative pose T_prev_cur of a frame in the previous one and its sigmas.
@@ -50,6 +57,7 @@ struct ChainSmootherResult {
   int iterations = 0;
   std::size_t fixes_used = 0;
   double rms_fix_residual_m = 0.0;  ///< RMS distance antenna -> fix after the solve [m]
+  double scale = 1.0;               ///< the links' scale found (1 unless estimate_scale)
 };
 
 /// Solves the window. `initial` (>= 1 frames, the guess, e.g. the chain), `stamps` (increasing), `links`

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "perennial/core/error.hpp"
 
@@ -22,6 +23,8 @@ void MapBuilderOptions::validate() const {
     throw OptionsError("map builder: link sigmas must be > 0 (per-distance terms >= 0)");
   if (!(elastic_max_start_sigma_m > 0.0))
     throw OptionsError("map builder: elastic_max_start_sigma_m must be > 0");
+  if (!(local_map_key_distance_m >= 0.0) || !(local_map_key_yaw_rad >= 0.0))
+    throw OptionsError("map builder: local_map_key_distance_m and local_map_key_yaw_rad must be >= 0");
   smoother.validate();
   if (update.delta < 1 || update.delta > 100)
     throw OptionsError("map builder: update delta must be in 1..100");
@@ -38,7 +41,7 @@ MapBuilder::MapBuilder(map::TileCache* cache, const MapBuilderOptions& options)
 void MapBuilder::add_frame(const ScanInput& input, const Pose2& pose) {
   Frame f;
   f.scan = input.scan;
-  if (options_.source != PoseSource::kGiven)
+  if (options_.source != PoseSource::kGiven && !use_local_map())  // matched on the local map instead
     f.reference = ReferenceFrame::build(input.scan, options_.scan_to_scan);
   f.odometry = input.odometry;
   f.pose = pose;
@@ -77,6 +80,7 @@ void MapBuilder::add(const ScanInput& input) {
   }
   if (buffer_.empty()) {  // the very first frame: the chain starts at the filter pose (or the odometry)
     add_frame(input, options_.source == PoseSource::kMatchedAndRelaxed ? *input.geo : input.odometry);
+    if (use_local_map()) update_local_map(buffer_.back());
     return;
   }
   const Frame& last = buffer_.back();
@@ -92,12 +96,24 @@ void MapBuilder::add(const ScanInput& input) {
   const double sxy = options_.odometry_sigma_xy_m + options_.odometry_sigma_xy_per_m * dist;
   const double syaw = options_.odometry_sigma_yaw_rad + options_.odometry_sigma_yaw_per_rad * turn;
   const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
-  const ScanToScanResult m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
+  Pose2 T_prev_cur = delta;
+  bool accepted = false;
+  if (use_local_map() && !local_map_.empty()) {
+    // Matched on the sub-map, in the newest keyframe's frame: predicted = keyframe^-1 * prev * odometry.
+    const Pose2 T_key_prev = keyframes_.back().pose.inverse().compose(last.pose);
+    const Pose2 predicted = T_key_prev.compose(delta);
+    const ScanToScanResult m = matcher_.match(local_map_, input.scan, predicted, cov, rng_);
+    accepted = m.accepted;
+    if (accepted) T_prev_cur = T_key_prev.inverse().compose(m.T_prev_cur);
+  } else {
+    const ScanToScanResult m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
+    accepted = m.accepted;
+    if (accepted) T_prev_cur = m.T_prev_cur;
+  }
   ++report_.matches;
-  if (!m.accepted) ++report_.matches_rejected;
-  const Pose2 T_prev_cur = m.accepted ? m.T_prev_cur : delta;
+  if (!accepted) ++report_.matches_rejected;
   ChainLink link{T_prev_cur, {sxy, sxy, syaw}};  // a rejected match: the odometry and its spread
-  if (m.accepted) {
+  if (accepted) {
     const double lxy = options_.link_sigma_xy_m + options_.link_sigma_xy_per_m * dist;
     const double lyaw = options_.link_sigma_yaw_rad + options_.link_sigma_yaw_per_m * dist +
                         options_.link_sigma_yaw_per_rad * turn;
@@ -105,6 +121,7 @@ void MapBuilder::add(const ScanInput& input) {
   }
   add_frame(input, last.pose.compose(T_prev_cur));
   buffer_.back().link = link;
+  if (use_local_map()) update_local_map(buffer_.back());
   const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);
   if (!elastic && new_frames >= options_.buffer_size) close_buffer(false);
   if (elastic && new_frames >= options_.buffer_size + options_.elastic_lag_frames) close_elastic(false);
@@ -202,6 +219,34 @@ void MapBuilder::close_buffer(bool last) {
   }
   if (relaxed_frames_ > 0) report_.mean_correction_m = correction_sum_ / static_cast<double>(relaxed_frames_);
   report_.mean_rms_residual_m = residual_sum_ / static_cast<double>(report_.buffers);
+}
+
+void MapBuilder::update_local_map(const Frame& f) {
+  if (!keyframes_.empty()) {
+    const Pose2 d = keyframes_.back().pose.inverse().compose(f.pose);
+    if (std::hypot(d.x, d.y) < options_.local_map_key_distance_m &&
+        std::abs(d.yaw) < options_.local_map_key_yaw_rad)
+      return;
+  }
+  keyframes_.push_back({f.scan.points, f.pose});
+  ++report_.keyframes;
+  if (keyframes_.size() > options_.local_map_keyframes) keyframes_.erase(keyframes_.begin());
+  // The sub-map: every keyframe's points in the newest keyframe's frame. A NaN between two keyframes'
+  // points keeps ReferenceFrame::build from drawing a surface across them (it joins consecutive points).
+  const Pose2 inv = f.pose.inverse();
+  OccupancyVector merged;
+  merged.stamp = f.scan.stamp;
+  for (const Keyframe& k : keyframes_) {
+    const Pose2 T = inv.compose(k.pose);
+    if (!merged.points.empty())
+      merged.points.push_back(
+          {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::quiet_NaN()});
+    for (const Point2f& p : k.points) {
+      const Vec2 q = T.apply({p.x, p.y});
+      merged.points.push_back({static_cast<float>(q.x), static_cast<float>(q.y)});
+    }
+  }
+  local_map_ = ReferenceFrame::build(merged, options_.scan_to_scan);
 }
 
 void MapBuilder::project(const Frame& f) {

@@ -22,6 +22,14 @@
 //
 // Without GPS (carmen logs) the chain alone is the result (no relaxation); with given poses (--poses) no
 // matching is done and the frames are projected at those poses.
+//
+// Scan-to-local-map (local_map_keyframes > 1): matching each frame only with the previous one accumulates
+// every match's error (the chain is open-loop: on the carmen logs 1.35 m on intel's relations). Instead the
+// new scan is matched on a rolling sub-map: the points of the last K keyframes (a frame becomes a keyframe
+// after local_map_key_distance_m or local_map_key_yaw_rad of chain motion from the previous keyframe), laid
+// in the newest keyframe's frame at their chain poses. While the robot stays within the sub-map, every new
+// scan is placed against the same keyframes, so the error does not grow with the number of scans but with
+// the number of keyframes. The link stays T_prev_cur (derived from the match against the keyframe).
 #include <cstdint>
 #include <optional>
 #include <random>
@@ -83,7 +91,12 @@ struct MapBuilderOptions {
   /// kElasticChain: the chain starts at the first scan whose filter position sigma is below this [m] (the
   /// fixes place the chain; the filter pose is only the first guess).
   double elastic_max_start_sigma_m = 1.0;
-  Vec2 lever_arm_car{};  ///< GPS antenna in the car frame (x forward, y left) [m]
+  /// Scan-to-local-map: keyframes in the sub-map the new scan is matched on (<= 1: the previous frame only,
+  /// the paper's scan-to-scan).
+  std::size_t local_map_keyframes = 1;
+  double local_map_key_distance_m = 0.5;  ///< chain motion from the last keyframe that makes a new one [m]
+  double local_map_key_yaw_rad = 0.25;    ///< ... or turn [rad]
+  Vec2 lever_arm_car{};                   ///< GPS antenna in the car frame (x forward, y left) [m]
   ChainSmootherOptions smoother;
   bool project = true;  ///< false: poses only, no tile writes (evaluation runs)
   ScanToScanOptions scan_to_scan;
@@ -109,6 +122,7 @@ struct MapBuilderReport {
   std::size_t between_frames = 0;   ///< scans that did not move enough to become a frame
   std::size_t matches = 0;
   std::size_t matches_rejected = 0;  ///< odometry used for that link of the chain
+  std::size_t keyframes = 0;         ///< local-map keyframes made
   std::size_t buffers = 0;
   double max_correction_m = 0.0;  ///< largest relaxation translation of a buffer's new frames [m]
   double mean_correction_m = 0.0;
@@ -157,11 +171,20 @@ class MapBuilder {
   void close_buffer(bool last);
   void close_elastic(bool last);
   void project(const Frame& f);
+  /// Makes the newest frame a keyframe of the local map when it moved enough, and rebuilds the sub-map.
+  void update_local_map(const Frame& f);
+  [[nodiscard]] bool use_local_map() const { return options_.local_map_keyframes > 1; }
 
   map::TileCache* cache_;
   MapBuilderOptions options_;
   ScanToScanMatcher matcher_;
   std::mt19937_64 rng_;
+  struct Keyframe {
+    std::vector<Point2f> points;  ///< car frame
+    Pose2 pose;                   ///< chain pose when it became a keyframe
+  };
+  std::vector<Keyframe> keyframes_;  ///< oldest first, at most local_map_keyframes
+  ReferenceFrame local_map_;         ///< the keyframes' points in the newest keyframe's car frame
   std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed
   bool buffer_has_anchor_ = false;
   std::vector<ChainFix> fixes_;

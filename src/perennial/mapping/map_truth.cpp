@@ -1,12 +1,16 @@
 #include "perennial/mapping/map_truth.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
+#include "perennial/core/error.hpp"
 #include "perennial/map/tile.hpp"
 
 namespace perennial::mapping {
@@ -89,12 +93,19 @@ class CellReader {
 }  // namespace
 
 MapTruthResult check_map_against_truth(const map::TileStore& store, const std::vector<Polygon>& fixed,
-                                       const std::vector<Polygon>& structures, const std::vector<Polygon>& parked,
-                                       const MapTruthOptions& options) {
+                                       const std::vector<Polygon>& structures,
+                                       const std::vector<Polygon>& parked, const MapTruthOptions& options,
+                                       const map::TileStore* reference) {
   MapTruthResult r;
   const map::TileGrid& grid = store.grid();
   const double res = grid.resolution();
+  // Cells are compared by global index (each reader walks its own tiles): only the cell size must agree.
+  if (reference != nullptr && reference->grid().resolution() != res)
+    throw OptionsError(fmt::format("map truth: the reference map {} has {} m cells, the map {} m",
+                                   reference->directory().string(), reference->grid().resolution(), res));
   CellReader cells(store);
+  std::optional<CellReader> ref;
+  if (reference != nullptr) ref.emplace(*reference);
   // Outline cells of the fixed structures: the ring sampled at a quarter cell.
   std::set<CellIndex> outline;
   for (const Polygon& p : fixed)
@@ -108,16 +119,23 @@ MapTruthResult check_map_against_truth(const map::TileStore& store, const std::v
       }
     }
   for (const CellIndex& c : outline) {
-    bool observed = false, near = false;
+    bool observed = false, near = false, observable = false;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
         const int v = cells.value({c.x + dx, c.y + dy});
         observed = observed || v != map::kUnknownValue;
         near = near || v > options.occupied_above;
+        if (ref) observable = observable || ref->value({c.x + dx, c.y + dy}) > options.occupied_above;
       }
+    const bool hit = cells.value(c) > options.occupied_above;
+    if (observable) {
+      ++r.observable_cells;
+      if (hit) ++r.observable_occupied;
+      if (near) ++r.observable_occupied_near;
+    }
     if (!observed) continue;
     ++r.structure_cells;
-    if (cells.value(c) > options.occupied_above) ++r.structure_occupied;
+    if (hit) ++r.structure_occupied;
     if (near) ++r.structure_occupied_near;
   }
   // Every occupied cell of the map, classified.
@@ -132,9 +150,12 @@ MapTruthResult check_map_against_truth(const map::TileStore& store, const std::v
         if (tile->occupancy[tile->index({x, y})] <= options.occupied_above) continue;
         ++r.occupied_cells;
         const Vec2 c = grid.cell_center({first.x + x, first.y + y});
-        if (all_structures.near(c, tol)) ++r.occupied_structure;
-        else if (vehicles.near(c, tol)) ++r.occupied_parked;
-        else ++r.occupied_other;
+        if (all_structures.near(c, tol))
+          ++r.occupied_structure;
+        else if (vehicles.near(c, tol))
+          ++r.occupied_parked;
+        else
+          ++r.occupied_other;
       }
   }
   return r;

@@ -12,7 +12,8 @@ namespace perennial::mapping {
 void RelaxationOptions::validate() const {
   if (max_iterations < 1) throw OptionsError("relaxation: max_iterations must be >= 1");
   if (!(tolerance_m > 0.0)) throw OptionsError("relaxation: tolerance_m must be > 0");
-  if (!(chain_yaw_sigma_rad > 0.0)) throw OptionsError("relaxation: chain_yaw_sigma_rad must be > 0 (inf = off)");
+  if (!(chain_yaw_sigma_rad > 0.0))
+    throw OptionsError("relaxation: chain_yaw_sigma_rad must be > 0 (inf = off)");
 }
 
 namespace {
@@ -36,11 +37,12 @@ Weighted centroid_of(std::span<const Vec2> p, std::span<const double> w) {
 
 void check_inputs(std::size_t n, std::size_t m, std::span<const double> w, const char* what) {
   if (n == 0 || n != m || n != w.size())
-    throw OptionsError(fmt::format("{}: need as many frames, GPS points and weights (>= 1), got {}, {}, {}", what, n,
-                                   m, w.size()));
+    throw OptionsError(fmt::format("{}: need as many frames, GPS points and weights (>= 1), got {}, {}, {}",
+                                   what, n, m, w.size()));
   for (std::size_t j = 0; j < w.size(); ++j)
     if (!std::isfinite(w[j]) || !(w[j] > 0.0))
-      throw OptionsError(fmt::format("{}: weight/variance {} of frame {} is not positive and finite", what, w[j], j));
+      throw OptionsError(
+          fmt::format("{}: weight/variance {} of frame {} is not positive and finite", what, w[j], j));
 }
 
 }  // namespace
@@ -55,7 +57,8 @@ double alignment_energy(const Pose2& T, std::span<const Vec2> a, std::span<const
   return e;
 }
 
-Pose2 weighted_rigid_alignment(std::span<const Vec2> a, std::span<const Vec2> b, std::span<const double> weights) {
+Pose2 weighted_rigid_alignment(std::span<const Vec2> a, std::span<const Vec2> b,
+                               std::span<const double> weights) {
   check_inputs(a.size(), b.size(), weights, "weighted_rigid_alignment");
   const Weighted ca = centroid_of(a, weights), cb = centroid_of(b, weights);
   // Cross-covariance of the centred points: the optimal angle is atan2(sum w (a' x b'), sum w (a' . b')).
@@ -69,8 +72,8 @@ Pose2 weighted_rigid_alignment(std::span<const Vec2> a, std::span<const Vec2> b,
   const double yaw = (s_dot == 0.0 && s_cross == 0.0) ? 0.0 : std::atan2(s_cross, s_dot);
   const double c = std::cos(yaw), s = std::sin(yaw);
   // t = cb - R ca
-  return {cb.centroid.x - (c * ca.centroid.x - s * ca.centroid.y), cb.centroid.y - (s * ca.centroid.x + c * ca.centroid.y),
-          normalize_angle(yaw)};
+  return {cb.centroid.x - (c * ca.centroid.x - s * ca.centroid.y),
+          cb.centroid.y - (s * ca.centroid.x + c * ca.centroid.y), normalize_angle(yaw)};
 }
 
 RelaxationResult relax_chain(std::span<const Pose2> frames, std::span<const Vec2> gps,
@@ -79,8 +82,9 @@ RelaxationResult relax_chain(std::span<const Pose2> frames, std::span<const Vec2
   std::vector<double> w(variances.size());
   for (std::size_t j = 0; j < variances.size(); ++j) w[j] = 1.0 / variances[j];
   check_inputs(frames.size(), gps.size(), w, "relax_chain");
-  const double yaw_stiffness =
-      std::isinf(options.chain_yaw_sigma_rad) ? 0.0 : 1.0 / (options.chain_yaw_sigma_rad * options.chain_yaw_sigma_rad);
+  const double yaw_stiffness = std::isinf(options.chain_yaw_sigma_rad)
+                                   ? 0.0
+                                   : 1.0 / (options.chain_yaw_sigma_rad * options.chain_yaw_sigma_rad);
 
   std::vector<Vec2> start(frames.size());
   for (std::size_t j = 0; j < frames.size(); ++j) start[j] = {frames[j].x, frames[j].y};

@@ -2,10 +2,10 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <limits>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <cmath>
+#include <limits>
 #include <unordered_set>
 
 #include "perennial/core/error.hpp"
@@ -41,16 +41,18 @@ std::vector<Point2f> thin_points(const std::vector<Point2f>& points, double reso
   for (const Point2f& p : points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
     if (static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y > r2) continue;
-    const auto cx = static_cast<std::int64_t>(std::floor(p.x * inv)), cy = static_cast<std::int64_t>(std::floor(p.y * inv));
-    const std::uint64_t key = (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) |
-                              static_cast<std::uint32_t>(cy);
+    const auto cx = static_cast<std::int64_t>(std::floor(p.x * inv)),
+               cy = static_cast<std::int64_t>(std::floor(p.y * inv));
+    const std::uint64_t key =
+        (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) | static_cast<std::uint32_t>(cy);
     if (seen.insert(key).second) out.push_back(p);
   }
   if (out.size() > max_points) {  // evenly spaced subset, deterministic
     std::vector<Point2f> sub;
     sub.reserve(max_points);
     const double stride = static_cast<double>(out.size()) / static_cast<double>(max_points);
-    for (std::size_t i = 0; i < max_points; ++i) sub.push_back(out[static_cast<std::size_t>(static_cast<double>(i) * stride)]);
+    for (std::size_t i = 0; i < max_points; ++i)
+      sub.push_back(out[static_cast<std::size_t>(static_cast<double>(i) * stride)]);
     out.swap(sub);
   }
   return out;
@@ -63,7 +65,8 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
   std::vector<Vec2> pts;  // the surface samples: the points and, between close neighbours, the segment
   pts.reserve(scan.points.size() * 2);
   const auto usable = [r2](const Point2f& p) {
-    return std::isfinite(p.x) && std::isfinite(p.y) && static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y <= r2;
+    return std::isfinite(p.x) && std::isfinite(p.y) &&
+           static_cast<double>(p.x) * p.x + static_cast<double>(p.y) * p.y <= r2;
   };
   for (const Point2f& p : scan.points)
     if (usable(p)) pts.push_back({p.x, p.y});
@@ -97,7 +100,8 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
   const int margin = k + 2;
   const CellIndex lo = grid.cell_of({min_x, min_y}), hi = grid.cell_of({max_x, max_y});
   const CellIndex origin{lo.x - margin, lo.y - margin};
-  const int w = static_cast<int>(hi.x - lo.x + 1 + 2 * margin), h = static_cast<int>(hi.y - lo.y + 1 + 2 * margin);
+  const int w = static_cast<int>(hi.x - lo.x + 1 + 2 * margin),
+            h = static_cast<int>(hi.y - lo.y + 1 + 2 * margin);
   f.grid_ = map::SubMap(grid, origin, w, h);
   // A likelihood field, exact to the point (not to its cell: quantising each wall to a row of cells would
   // bias every match by up to half a cell): 50 + 50 exp(-d^2 / 2 sigma^2), d from the cell centre to the
@@ -135,7 +139,8 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
   const double rr = o.icp_normal_radius_m * o.icp_normal_radius_m;
   for (std::size_t i = 0; i < thinned.size(); ++i) {
     const Vec2 p{thinned[i].x, thinned[i].y};
-    const auto bx = static_cast<std::int64_t>(std::floor(p.x * ib)), by = static_cast<std::int64_t>(std::floor(p.y * ib));
+    const auto bx = static_cast<std::int64_t>(std::floor(p.x * ib)),
+               by = static_cast<std::int64_t>(std::floor(p.y * ib));
     double sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
     int n = 0;
     for (std::int64_t y = by - 1; y <= by + 1; ++y)
@@ -186,7 +191,8 @@ ReferenceFrame::Refinement ReferenceFrame::refine(const std::vector<Point2f>& po
     const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
     for (const Point2f& p : points) {
       const double qx = pose.x + c * p.x - s * p.y, qy = pose.y + s * p.x + c * p.y;
-      const auto bx = static_cast<std::int64_t>(std::floor(qx * ib)), by = static_cast<std::int64_t>(std::floor(qy * ib));
+      const auto bx = static_cast<std::int64_t>(std::floor(qx * ib)),
+                 by = static_cast<std::int64_t>(std::floor(qy * ib));
       const Surfel* best = nullptr;
       double best_d2 = dmax2;
       for (std::int64_t y = by - reach; y <= by + reach; ++y)
@@ -205,7 +211,8 @@ ReferenceFrame::Refinement ReferenceFrame::refine(const std::vector<Point2f>& po
       if (best == nullptr) continue;
       // residual = n . (q - p_ref); d q / d yaw = (-s px - c py, c px - s py)
       const double e = best->n.x * (qx - best->p.x) + best->n.y * (qy - best->p.y);
-      const Eigen::Vector3d J(best->n.x, best->n.y, best->n.x * (-s * p.x - c * p.y) + best->n.y * (c * p.x - s * p.y));
+      const Eigen::Vector3d J(best->n.x, best->n.y,
+                              best->n.x * (-s * p.x - c * p.y) + best->n.y * (c * p.x - s * p.y));
       // Huber weight (1 cm): a few wrong pairs (new structure, moving objects) do not pull.
       const double w = std::abs(e) < 0.01 ? 1.0 : 0.01 / std::abs(e);
       H += w * J * J.transpose();
@@ -236,7 +243,8 @@ ReferenceFrame::Refinement ReferenceFrame::refine(const std::vector<Point2f>& po
   return r;
 }
 
-ScanToScanMatcher::ScanToScanMatcher(ScanToScanOptions options) : options_(std::move(options)), matcher_(options_.matcher) {
+ScanToScanMatcher::ScanToScanMatcher(ScanToScanOptions options)
+    : options_(std::move(options)), matcher_(options_.matcher) {
   options_.validate();
 }
 
@@ -249,10 +257,12 @@ ScanToScanResult ScanToScanMatcher::match(const ReferenceFrame& previous, const 
   if (previous.empty()) return r;
   OccupancyVector thinned;
   thinned.stamp = current.stamp;
-  thinned.points = thin_points(current.points, options_.resolution_m, options_.max_range_m, options_.max_points);
+  thinned.points =
+      thin_points(current.points, options_.resolution_m, options_.max_range_m, options_.max_points);
   r.points = thinned.points.size();
   if (thinned.points.size() < 3) return r;
-  const matching::ScanMatch m = matcher_.match(previous.grid(), thinned, predicted, predicted_covariance, rng);
+  const matching::ScanMatch m =
+      matcher_.match(previous.grid(), thinned, predicted, predicted_covariance, rng);
   r.index = m.index;
   // Not m.refined: the refiner's convergence test (1e-3 cell) often ends in a sub-millimetre oscillation
   // between bilinear patches; when it leaves its basin it returns the lattice pose, also usable.
@@ -261,7 +271,8 @@ ScanToScanResult ScanToScanMatcher::match(const ReferenceFrame& previous, const 
     const double dist = std::hypot(predicted.x, predicted.y), turn = std::abs(predicted.yaw);
     const double sxy = options_.icp_prior_sigma_xy_m + options_.icp_prior_sigma_xy_per_m * dist;
     const double syaw = options_.icp_prior_sigma_yaw_rad + options_.icp_prior_sigma_yaw_per_rad * turn;
-    const Eigen::Matrix3d info = Eigen::Vector3d(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (syaw * syaw)).asDiagonal();
+    const Eigen::Matrix3d info =
+        Eigen::Vector3d(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (syaw * syaw)).asDiagonal();
     const ReferenceFrame::Refinement icp = previous.refine(thinned.points, m.pose, options_, predicted, info);
     if (icp.ok) {
       r.T_prev_cur = icp.pose;

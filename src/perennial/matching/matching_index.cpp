@@ -7,6 +7,13 @@
 namespace perennial::matching {
 namespace {
 
+/// floor(v) as an integer, exactly as static_cast<std::int64_t>(std::floor(v)) for |v| < 2^63, without the
+/// libm call (the build targets generic x86-64, where floor is not an instruction): two per point.
+inline std::int64_t floor_to_int(double v) {
+  const auto t = static_cast<std::int64_t>(v);  // truncation toward zero
+  return t - (static_cast<double>(t) > v ? 1 : 0);
+}
+
 /// Eq. 1 from the integer sums: sum_a, sum_b of f*2500 and the counts.
 double index_from_sums(double sum_a, double sum_b, double n_a, double n_b, double alpha) {
   const double den = n_a + alpha * n_b;
@@ -43,12 +50,14 @@ MatchingIndexResult matching_index_reference(const map::SubMap& map, std::span<c
   return r;
 }
 
-MatchingIndexEvaluator::MatchingIndexEvaluator(const map::SubMap& map, double alpha) : map_(map), alpha_(alpha) {
+MatchingIndexEvaluator::MatchingIndexEvaluator(const map::SubMap& map, double alpha)
+    : map_(map), alpha_(alpha) {
   for (int code = 0; code < 256; ++code) {
     const int occ = std::min(code & 0x7F, 100);
     const bool fixed = (code & map::kFixedBit) != 0 && alpha > 0.0;
     term_[code] = scaled_match_term(occ);
-    fixed_term_[code] = fixed ? (static_cast<std::uint64_t>(term_[code] + 2500) | (std::uint64_t{1} << 32)) : 0;
+    fixed_term_[code] =
+        fixed ? (static_cast<std::uint64_t>(term_[code] + 2500) | (std::uint64_t{1} << 32)) : 0;
   }
 }
 
@@ -64,8 +73,8 @@ void MatchingIndexEvaluator::set_rotation(std::span<const Point2f> points_car, d
   const auto stride = static_cast<std::int64_t>(map_.stride());
   for (std::size_t i = 0; i < n; ++i) {
     const double x = points_car[i].x, y = points_car[i].y;
-    const auto dx = static_cast<std::int64_t>(std::floor((c * x - s * y) * inv));
-    const auto dy = static_cast<std::int64_t>(std::floor((s * x + c * y) * inv));
+    const std::int64_t dx = floor_to_int((c * x - s * y) * inv);
+    const std::int64_t dy = floor_to_int((s * x + c * y) * inv);
     cell_dx_[i] = static_cast<std::int32_t>(dx);
     cell_dy_[i] = static_cast<std::int32_t>(dy);
     linear_[i] = dy * stride + dx;
@@ -76,14 +85,16 @@ void MatchingIndexEvaluator::set_rotation(std::span<const Point2f> points_car, d
   }
 }
 
-MatchingIndexResult MatchingIndexEvaluator::finish(std::int64_t sum_all, std::uint64_t fixed_packed, int n) const {
+MatchingIndexResult MatchingIndexEvaluator::finish(std::int64_t sum_all, std::uint64_t fixed_packed,
+                                                   int n) const {
   MatchingIndexResult r;
   if (alpha_ > 0.0) {
     const auto n_b = static_cast<std::int64_t>(fixed_packed >> 32);
     const std::int64_t sum_b = static_cast<std::int64_t>(fixed_packed & 0xFFFFFFFFu) - 2500 * n_b;
     r.n_b = static_cast<int>(n_b);
     r.n_a = n - r.n_b;
-    r.index = index_from_sums(static_cast<double>(sum_all - sum_b), static_cast<double>(sum_b), r.n_a, r.n_b, alpha_);
+    r.index = index_from_sums(static_cast<double>(sum_all - sum_b), static_cast<double>(sum_b), r.n_a, r.n_b,
+                              alpha_);
   } else {
     r.n_a = n;
     r.index = index_from_sums(static_cast<double>(sum_all), 0.0, n, 0.0, 0.0);

@@ -16,36 +16,45 @@
 namespace perennial::matching {
 
 struct ScanMatcherOptions {
-  int num_poses = 300;                 ///< N random poses per match (paper: "a random number of poses")
-  double spread_scale = 3.0;           ///< search sigma = spread_scale * the predicted pose's sigma
-  double min_sigma_xy_m = 0.10;        ///< floor of the search sigma in x and y [m]
-  double max_sigma_xy_m = 1.50;        ///< ceiling [m]
-  double min_sigma_yaw_rad = 0.005;    ///< floor of the search sigma in yaw [rad] (0.29 deg)
-  double max_sigma_yaw_rad = 0.10;     ///< ceiling [rad] (5.7 deg)
-  double yaw_step_rad = 0.0025;        ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
-  int max_climb_steps = 30;            ///< hill climbing on the lattice after sampling
-  double alpha = 0.0;                  ///< eq. 1 weight of fixed-mask cells; 0 = unmasked
+  int num_poses = 300;               ///< N random poses per match (paper: "a random number of poses")
+  double spread_scale = 3.0;         ///< search sigma = spread_scale * the predicted pose's sigma
+  double min_sigma_xy_m = 0.10;      ///< floor of the search sigma in x and y [m]
+  double max_sigma_xy_m = 1.50;      ///< ceiling [m]
+  double min_sigma_yaw_rad = 0.005;  ///< floor of the search sigma in yaw [rad] (0.29 deg)
+  double max_sigma_yaw_rad = 0.10;   ///< ceiling [rad] (5.7 deg)
+  double yaw_step_rad = 0.0025;      ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
+  int max_climb_steps = 30;          ///< hill climbing on the lattice after sampling
+  /// Climbs from the best samples lying apart (>3 cells or 10 yaw steps). 3 fixes a wrong match measured
+  /// on a simulated scan (a rival peak 0.75 m away) but, like the map guard band, hides the map-only
+  /// kidnapping from the integrity monitor (tests/localization/kidnapping_test.cpp): 1 until that is solved.
+  int climb_starts = 1;
+  /// The random samples are scored on an even subset of at most this many of the scan's points (every
+  /// k-th in firing order, so every laser and azimuth keeps its share); the climb from the best of them,
+  /// the reported index (eq. 1) and the refinement use all the points. 0: the samples on all points too.
+  int sample_points = 1500;
+  double alpha = 0.0;  ///< eq. 1 weight of fixed-mask cells; 0 = unmasked
   /// A match under this index feeds nothing to the filter. 0.5 is "no information", but a changed lot
   /// pulls the index of the right pose far below it (points on new cars fall on cells free in the map).
   /// Measured, day-1 map on a 98 %-full day: threshold 0.0 -> max error 0.19 m, 0.1 -> 0.37 m,
   /// 0.2 -> 0.78 m, 0.3 -> diverged; the filter's innovation gate guards against wrong matches.
   double acceptance_threshold = 0.10;
-  SubcellRefinerOptions refiner;       ///< the refinement below the cell size
-  double min_sigma_xy_result_m = 0.01;     ///< floor of the reported position sigma [m]
+  SubcellRefinerOptions refiner;            ///< the refinement below the cell size
+  double min_sigma_xy_result_m = 0.01;      ///< floor of the reported position sigma [m]
   double min_sigma_yaw_result_rad = 0.001;  ///< floor of the reported yaw sigma [rad]
   void validate() const;
 };
 
 struct ScanMatch {
-  Pose2 pose;                                           ///< best pose, refined below the cell size
-  double index = 0.5;                                   ///< eq. 1 at the best lattice pose
-  MatchingIndexResult detail;                           ///< counts at the best lattice pose
-  bool accepted = false;                                ///< index >= threshold
-  bool refined = false;                                 ///< the sub-cell refinement converged
+  Pose2 pose;                                                ///< best pose, refined below the cell size
+  double index = 0.5;                                        ///< eq. 1 at the best lattice pose
+  MatchingIndexResult detail;                                ///< counts at the best lattice pose
+  bool accepted = false;                                     ///< index >= threshold
+  bool refined = false;                                      ///< the sub-cell refinement converged
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, yaw)
-  int evaluations = 0;                                  ///< poses scored
+  int evaluations = 0;                                       ///< poses scored
   int climb_steps = 0;
-  double second_best_index = 0.0;                       ///< best index of a sample far from the best (ambiguity)
+  double second_best_index =
+      0.0;  ///< best index of a sample far from the best (ambiguity; on the sample points)
 };
 
 class ScanMatcher {

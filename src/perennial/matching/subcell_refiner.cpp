@@ -7,6 +7,13 @@
 namespace perennial::matching {
 namespace {
 
+/// floor(v) as an integer, exactly as static_cast<std::int64_t>(std::floor(v)) for |v| < 2^63, without the
+/// libm call (the build targets generic x86-64, where floor is not an instruction): two per point.
+inline std::int64_t floor_to_int(double v) {
+  const auto t = static_cast<std::int64_t>(v);  // truncation toward zero
+  return t - (static_cast<double>(t) > v ? 1 : 0);
+}
+
 struct Sample {
   double m = 0.5;      ///< interpolated occupancy in [0, 1]
   double du = 0.0;     ///< dM / d(cell x)
@@ -19,7 +26,7 @@ Sample sample(const map::SubMap& map, double u, double v) {
   // u, v in cells relative to the sub-map origin; cell centres sit at integer + 0.5.
   Sample s;
   const double x = u - 0.5, y = v - 0.5;
-  const auto i = static_cast<std::int64_t>(std::floor(x)), j = static_cast<std::int64_t>(std::floor(y));
+  const std::int64_t i = floor_to_int(x), j = floor_to_int(y);
   if (i < 0 || j < 0 || i + 1 >= map.width() || j + 1 >= map.height()) return s;
   const double a = x - static_cast<double>(i), b = y - static_cast<double>(j);
   const double m00 = map.occupancy(i, j) / 100.0, m10 = map.occupancy(i + 1, j) / 100.0;

@@ -1,0 +1,104 @@
+// The localizer's speed-ups must not change what it computes: a sub-map kept between matches
+// (LocalizerOptions::submap_reuse_m) gives the same matches as a fresh sub-map at every match, and a map
+// update makes the kept one stale, so the next match assembles a new one.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "../cli/run_cli.hpp"
+#include "../map/test_map_dir.hpp"
+#include "perennial/core/error.hpp"
+#include "perennial/evaluation/tum.hpp"
+#include "perennial/localization/day_inputs.hpp"
+#include "perennial/localization/drive.hpp"
+#include "perennial/map/tile_store.hpp"
+#include "perennial/sensor/dataset/csv_io.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
+
+namespace perennial {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Two short simulated days and a map of day 1 at its true poses with the fixed-structure mask.
+struct ShortDays {
+  testing::TempDir dir{"localizer"};
+  fs::path sim = dir.path / "sim";
+  fs::path map = dir.path / "map";
+  ShortDays() {
+    auto r = testing::run_cli("simulate --out " + sim.string() + " --days 2 --route-length 120 --threads 2");
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const auto day = sensor::load_day_dataset(sim / "day-01");
+    std::vector<filter::TimedPose> poses;
+    for (const auto& p : sensor::read_true_pose_csv(*day.files.true_pose))
+      poses.push_back({p.stamp, Pose2{p.x, p.y, p.yaw}});
+    evaluation::write_tum_file(dir.path / "truth.tum", poses);
+    r = testing::run_cli("build-map --dataset " + (sim / "day-01").string() + " --poses " +
+                         (dir.path / "truth.tum").string() + " --out " + map.string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    r = testing::run_cli("mask from-geojson " + map.string() + " " +
+                         (sim / "world" / "fixed_structures.geojson").string());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+  }
+  /// Localizes day 2 on a fresh copy of the map.
+  localization::DriveResult drive(const localization::DayInputs& in, localization::UpdateMode mode,
+                                  double reuse_m, const std::string& tag) const {
+    const fs::path copy = dir.path / ("map_" + tag);
+    fs::remove_all(copy);
+    fs::copy(map, copy, fs::copy_options::recursive);
+    localization::DriveOptions o;
+    o.localizer.update = mode;
+    o.localizer.submap_reuse_m = reuse_m;
+    return localization::localize_day(in, copy, o);
+  }
+};
+
+TEST(Localizer, AReusedSubMapGivesTheSameMatchesAsAFreshOneAndAMapUpdateRenewsIt) {
+  ShortDays d;
+  const localization::DayInputs in = localization::load_day_inputs(d.sim / "day-02", {});
+  // Masked: map updates on the way (each must renew the kept sub-map), the mode the speed goal is set in.
+  for (const auto mode : {localization::UpdateMode::kMasked}) {
+    const std::string name = localization::to_string(mode);
+    const auto fresh = d.drive(in, mode, 0.0, name + "_fresh");
+    const auto kept = d.drive(in, mode, 6.0, name + "_kept");
+    const auto& fs = fresh.summary;
+    const auto& ks = kept.summary;
+    ASSERT_GT(fs.counters.matches, 20u) << name;
+    // Without the margin a sub-map is kept only while the car stands; with it, far fewer are made, but at
+    // least one after every map update (a kept sub-map that survived an update would match on the cells
+    // from before it).
+    EXPECT_LE(fs.sub_maps_assembled, fs.counters.matches) << name;
+    EXPECT_GT(fs.sub_maps_assembled, fs.counters.matches / 2) << name;
+    EXPECT_LT(ks.sub_maps_assembled, fs.sub_maps_assembled / 2) << name;
+    EXPECT_GE(ks.sub_maps_assembled, ks.counters.map_updates) << name;
+    EXPECT_EQ(ks.counters.map_updates > 0, mode != localization::UpdateMode::kNone) << name;
+    // The same drive, scan by scan: same matches accepted, same index, same estimate.
+    EXPECT_EQ(ks.counters.accepted, fs.counters.accepted) << name;
+    EXPECT_EQ(ks.counters.map_updates, fs.counters.map_updates) << name;
+    EXPECT_EQ(ks.counters.cells_changed, fs.counters.cells_changed) << name;
+    ASSERT_EQ(kept.records.size(), fresh.records.size()) << name;
+    for (std::size_t i = 0; i < fresh.records.size(); ++i) {
+      const auto& a = fresh.records[i];
+      const auto& b = kept.records[i];
+      ASSERT_EQ(a.accepted, b.accepted) << name << " scan " << i;
+      ASSERT_DOUBLE_EQ(a.index, b.index) << name << " scan " << i;
+      ASSERT_NEAR(a.estimate.x, b.estimate.x, 1e-9) << name << " scan " << i;
+      ASSERT_NEAR(a.estimate.y, b.estimate.y, 1e-9) << name << " scan " << i;
+      ASSERT_NEAR(a.estimate.yaw, b.estimate.yaw, 1e-12) << name << " scan " << i;
+    }
+  }
+}
+
+TEST(Localizer, RejectsANegativeSubMapReuse) {
+  testing::TempDir dir{"localizer_options"};
+  map::TileStore store = map::TileStore::create(dir.path / "map", map::MapMetadata{});
+  map::TileCache cache(store);
+  localization::LocalizerOptions o;
+  o.submap_reuse_m = -1.0;
+  EXPECT_THROW(localization::Localizer(cache, o, Pose2{}, 0.0), OptionsError);
+  o.submap_reuse_m = 0.0;
+  EXPECT_NO_THROW(localization::Localizer(cache, o, Pose2{}, 0.0));
+}
+
+}  // namespace
+}  // namespace perennial
