@@ -31,7 +31,10 @@ struct ScanMatcherOptions {
   /// The random samples are scored on an even subset of at most this many of the scan's points (every
   /// k-th in firing order, so every laser and azimuth keeps its share); the climb from the best of them,
   /// the reported index (eq. 1) and the refinement use all the points. 0: the samples on all points too.
-  int sample_points = 1500;
+  /// Off by default: 1500 saved 9 % of case 4's localization time over 23 days but raised its mean lateral
+  /// std from 4.66 to 5.25 cm and longitudinal from 4.40 to 4.99 cm (the learned mask's few fixed cells weigh
+  /// a subset's ranking unevenly); day 1 with the hand-drawn mask was identical either way.
+  int sample_points = 0;
   double alpha = 0.0;  ///< eq. 1 weight of fixed-mask cells; 0 = unmasked
   /// A match under this index feeds nothing to the filter. 0.5 is "no information", but a changed lot
   /// pulls the index of the right pose far below it (points on new cars fall on cells free in the map).
