@@ -49,9 +49,11 @@ void print_summary(const localization::DriveSummary& s, bool with_truth) {
                s.longitudinal.mean, s.longitudinal.std, s.longitudinal.min, s.longitudinal.max);
     fmt::print("max |error| {:.3f} m{}; ", s.max_abs_error_m, s.diverged ? " (DIVERGED)" : "");
   }
-  fmt::print("{:.1f} s of drive in {:.2f} s ({:.0f}x real time; CPU {:.2f} s, {:.0f}x); truth: {}\n",
-             s.drive_duration_s, s.processing_s, s.real_time_factor, s.cpu_time_s, s.real_time_factor_cpu,
-             s.truth_source);
+  // The CPU time is measured by the day-folder drive; the CARMEN likelihood tracker does not measure it yet.
+  const std::string cpu =
+      s.cpu_time_s > 0.0 ? fmt::format("; CPU {:.2f} s, {:.0f}x", s.cpu_time_s, s.real_time_factor_cpu) : "";
+  fmt::print("{:.1f} s of drive in {:.2f} s ({:.0f}x real time{}); truth: {}\n", s.drive_duration_s,
+             s.processing_s, s.real_time_factor, cpu, s.truth_source);
   for (const auto& [stage, seconds] : s.stage_seconds) fmt::print("  {:<34} {:7.3f} s\n", stage, seconds);
   for (const auto& w : s.warnings) fmt::print("warning: {}\n", w);
 }
