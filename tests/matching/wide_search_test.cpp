@@ -36,8 +36,8 @@ struct SceneMap {
     std::mt19937_64 rng(11);
     for (double x = -30; x <= 30; x += 1.0) {
       const Pose2 T{x, 0.0, 0.0};
-      map::apply_map_frame(cache,
-                           map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T, {0.0, 0}), {});
+      map::apply_map_frame(
+          cache, map::build_map_frame(cache.grid(), scene.scan(T, 1800, 0.01, rng), T, {0.0, 0}), {});
     }
   }
 };
