@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <stdexcept>
 
 #include "perennial/core/error.hpp"
 #include "perennial/map/map_frame.hpp"
@@ -81,13 +82,30 @@ OccupancyVector Localizer::thinned(const OccupancyVector& scan) {
   return out;
 }
 
+bool Localizer::scan_due(double stamp) const {
+  return first_scan_ || distance_since_match_ >= options_.match_every_m ||
+         stamp - last_match_stamp_ >= options_.match_every_s;
+}
+
+ScanOutcome Localizer::process_without_points(double stamp) {
+  if (scan_due(stamp))
+    throw std::logic_error("Localizer::process_without_points: a match is due at this scan: process() it");
+  ScanOutcome out;
+  out.stamp = stamp;
+  ++counters_.scans;
+  out.estimate = filter_.pose();
+  out.covariance = filter_.pose_covariance();
+  out.state = integrity_.state();
+  cache_.end_scan();
+  return out;
+}
+
 ScanOutcome Localizer::process(const OccupancyVector& scan, const std::optional<PositionHint>& hint) {
   const double stamp = scan.stamp;
   ScanOutcome out;
   out.stamp = stamp;
   ++counters_.scans;
-  const bool due = first_scan_ || distance_since_match_ >= options_.match_every_m ||
-                   stamp - last_match_stamp_ >= options_.match_every_s;
+  const bool due = scan_due(stamp);
   first_scan_ = false;
   OccupancyVector v;
   if (due) {

@@ -71,6 +71,13 @@ class Localizer {
   /// One revolution's occupancy vector (car frame, at `scan.stamp`, after predict() up to that time).
   /// `hint`: a GPS fix at that time if there is one (only a lost localizer uses it).
   ScanOutcome process(const OccupancyVector& scan, const std::optional<PositionHint>& hint = std::nullopt);
+  /// Whether process() at `stamp` (after predict() up to it) would use the scan's points: a match (or a
+  /// recovery attempt) is due after match_every_m driven or match_every_s elapsed. A caller may skip
+  /// decoding a revolution that is not due and call process_without_points(stamp) instead: the outcome is
+  /// the same as process() on its scan.
+  [[nodiscard]] bool scan_due(double stamp) const;
+  /// process() for a revolution that is not scan_due(): the filter's pose at `stamp`, nothing matched.
+  ScanOutcome process_without_points(double stamp);
   /// Closes an open lost event at the end of the drive.
   void finish(double stamp);
 
