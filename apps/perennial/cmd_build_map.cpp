@@ -34,6 +34,9 @@ void print_report(const perennial::mapping::BuildMapReport& r, bool carmen) {
       "{} local-map keyframes\n",
       carmen ? "log" : "day", b.scans, b.frames, b.between_frames, b.skipped_no_pose, b.matches,
       b.matches_rejected, b.buffers, b.keyframes);
+  if (b.loop_matches > 0)
+    fmt::print("loop closures: {} matches on an earlier pass, {} added as fixes\n", b.loop_matches,
+               b.loop_closures);
   if (!carmen)
     fmt::print("lidar: {} revolutions ({} partial skipped), {} points on the car body dropped\n",
                r.revolutions, r.incomplete_revolutions, r.vehicle_points_dropped);
@@ -121,6 +124,10 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--buffer", o.builder.buffer_size, "Frames per relaxation buffer (paper: 20)")
       ->capture_default_str();
   cmd->add_option("--delta", o.builder.update.delta, "Eq. 2 increment per frame")->capture_default_str();
+  cmd->add_option("--hit-guard", o.builder.frame.hit_guard_cells,
+                  "Cells within this many cells of a hit of the same scan are not freed by its rays "
+                  "(0: off)")
+      ->capture_default_str();
   cmd->add_option("--frame-resolution", o.builder.scan_to_scan.resolution_m,
                   "Cell size of the matched map frames [m]")
       ->capture_default_str();
@@ -170,6 +177,12 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--link-sigma-xy", o.builder.link_sigma_xy_m,
                   "Elastic chain: position sigma of a matched link [m]")
+      ->capture_default_str();
+  cmd->add_flag(
+      "!--no-loop-closures", o.builder.loop_closures,
+      "Elastic chain: do not match frames of a later pass on the earlier pass (loop-closure fixes)");
+  cmd->add_option("--loop-sigma", o.builder.loop_sigma_m,
+                  "Elastic chain: sigma of a loop-closure fix (the earlier pass's error) [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
   cmd->callback([args] { run_build_map(*args); });

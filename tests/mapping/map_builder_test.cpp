@@ -3,9 +3,11 @@
 // with a clear message.
 #include "perennial/mapping/map_builder.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <random>
 
@@ -134,6 +136,69 @@ TEST(MappingTest, ElasticChainOnRtkFixesRecoversTheTruePoses) {
   EXPECT_GE(builder.report().buffers, 4u);  // 160 frames: windows of 20 new frames after a lag of 40
 }
 
+// Loop closures: the car drives along the lot and reverses back over the same line; the fixes of the two
+// passes are off by +3 cm and -3 cm east (independent receiver errors). Matched on the first pass's frames,
+// the second pass gets the first pass's positions as extra fixes and ends between the two: its error drops.
+TEST(MappingTest, LoopClosuresAverageTheTwoPassesGpsErrors) {
+  if (std::getenv("PERENNIAL_SANITIZED")) GTEST_SKIP() << "two 240-scan matched builds (~5 s in release)";
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  const testing::Scene scene = testing::Scene::parking();
+  const int scans = 240;
+  std::vector<Pose2> truth;
+  std::vector<ScanInput> inputs;
+  Pose2 odo{}, prev{};
+  for (int i = 0; i < scans; ++i) {
+    const double s = -20.0 + 0.25 * std::min(i, scans - 1 - i);
+    const Pose2 t{s, 0.5, 0.0};
+    if (i > 0) {
+      const Pose2 delta = prev.inverse().compose(t);
+      odo = odo.compose({delta.x * 1.01, delta.y, delta.yaw + 0.001});
+    }
+    prev = t;
+    ScanInput in;
+    in.scan = scene.scan(t, 720, 0.01, rng);
+    in.scan.stamp = 0.1 * i;
+    in.odometry = odo;
+    in.geo = Pose2{t.x, t.y, t.yaw};
+    in.position_variance = 1e-4;
+    truth.push_back(t);
+    inputs.push_back(std::move(in));
+  }
+  const auto second_pass_error = [&](bool loops, std::size_t* closures) {
+    std::mt19937_64 fix_rng(9);
+    MapBuilderOptions o;
+    o.project = false;
+    o.elastic_lag_frames = 40;
+    o.loop_closures = loops;
+    o.loop_min_age_s = 5.0;
+    o.loop_sigma_m = 0.015;
+    MapBuilder builder(nullptr, o);
+    for (int i = 0; i < scans; i += 5) {
+      const double bias = i < scans / 2 ? 0.03 : -0.03;
+      builder.add_fix({0.1 * i,
+                       {truth[i].x + bias + 0.005 * n01(fix_rng), truth[i].y + 0.005 * n01(fix_rng)},
+                       0.015 * 0.015});
+    }
+    for (const ScanInput& in : inputs) builder.add(in);
+    builder.finish();
+    *closures = builder.report().loop_closures;
+    const auto poses = builder.scan_poses();
+    double sum = 0.0;
+    int n = 0;
+    for (int i = scans / 2 + 30; i < scans; ++i, ++n)
+      sum += std::hypot(poses[i].pose.x - truth[i].x, poses[i].pose.y - truth[i].y);
+    return sum / n;
+  };
+  std::size_t without_closures = 0, with_closures = 0;
+  const double without = second_pass_error(false, &without_closures);
+  const double with = second_pass_error(true, &with_closures);
+  EXPECT_EQ(without_closures, 0u);
+  EXPECT_GE(with_closures, 5u);
+  EXPECT_GT(without, 0.02);  // the chain follows the second pass's biased fixes
+  EXPECT_LT(with, 0.75 * without);
+}
+
 /// Mean position error of the chain relative to its first frame (a chain without GPS starts anywhere).
 double relative_error(const std::vector<filter::TimedPose>& poses, const std::vector<Pose2>& truth) {
   double sum = 0.0;
@@ -207,6 +272,38 @@ TEST(MappingTest, GivenPosesAreUsedAsTheyAre) {
   EXPECT_EQ(builder.report().frames, 15u);
   EXPECT_EQ(builder.report().skipped_no_pose, 15u);
   EXPECT_DOUBLE_EQ(builder.frame_poses()[3].pose.x, d.truth[6].x);
+}
+
+// The built map's ray model is the builder's own option (MapBuilderOptions::frame), not map_frame's
+// default: the rays of a scan grazing a wall free the cells just in front of it unless the hit guard
+// holds them.
+TEST(MappingTest, BuilderFrameOptionsReachTheProjection) {
+  std::vector<Point2f> wall;
+  for (int i = 0; i < 60; ++i) wall.push_back({1.0f + 0.1f * static_cast<float>(i) + 0.05f, 1.05f});
+  ScanInput in;
+  in.scan.points = wall;
+  in.scan.sensor_origin_car = {0.05, 0.05};
+  in.given = Pose2{};
+  const auto value_after = [&](int guard, Vec2 p) {
+    testing::TempDir dir(fmt::format("frame-guard-{}", guard));
+    map::TileStore store = map::TileStore::create(dir.path, map::MapMetadata{});
+    map::TileCache cache(store, {});
+    MapBuilderOptions o;
+    o.source = PoseSource::kGiven;
+    o.frame.hit_guard_cells = guard;
+    MapBuilder builder(&cache, o);
+    builder.add(in);
+    builder.finish();
+    const map::CellIndex c = cache.grid().cell_of(p);
+    const map::Tile& t = cache.require(cache.grid().tile_of(c));
+    return static_cast<int>(t.occupancy[t.index(cache.grid().local_of(c))]);
+  };
+  // In front of the wall at x = 5 (crossed by the rays to its far part): freed without the guard only.
+  EXPECT_EQ(value_after(0, {5.05, 0.95}), 44);
+  EXPECT_EQ(value_after(2, {5.05, 0.95}), 50);
+  // The wall itself is hit either way; far from it the rays still free.
+  EXPECT_EQ(value_after(2, {5.05, 1.05}), 56);
+  EXPECT_EQ(value_after(2, {1.05, 0.35}), 44);
 }
 
 TEST(MappingTest, ScansThatDoNotMoveBecomeNoFrame) {

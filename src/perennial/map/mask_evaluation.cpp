@@ -11,10 +11,6 @@
 namespace perennial::map {
 namespace {
 
-struct Box {
-  double x0, y0, x1, y1;
-};
-
 bool inside(const Polygon& poly, Vec2 p) {  // even-odd rule
   bool in = false;
   for (std::size_t i = 0, j = poly.size() - 1; i < poly.size(); j = i++) {
@@ -35,35 +31,6 @@ double distance_to(const Polygon& poly, Vec2 p) {
   }
   return best;
 }
-
-class Footprints {
- public:
-  explicit Footprints(const std::vector<Polygon>& polys) : polys_(polys) {
-    for (const Polygon& p : polys) {
-      Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
-            -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
-      for (const Vec2& v : p) {
-        b.x0 = std::min(b.x0, v.x);
-        b.y0 = std::min(b.y0, v.y);
-        b.x1 = std::max(b.x1, v.x);
-        b.y1 = std::max(b.y1, v.y);
-      }
-      boxes_.push_back(b);
-    }
-  }
-  [[nodiscard]] bool near(Vec2 p, double tol) const {
-    for (std::size_t i = 0; i < polys_.size(); ++i) {
-      const Box& b = boxes_[i];
-      if (p.x < b.x0 - tol || p.x > b.x1 + tol || p.y < b.y0 - tol || p.y > b.y1 + tol) continue;
-      if (distance_to(polys_[i], p) <= tol) return true;
-    }
-    return false;
-  }
-
- private:
-  const std::vector<Polygon>& polys_;
-  std::vector<Box> boxes_;
-};
 
 /// Cell values of a map folder, tiles loaded once.
 class Cells {
@@ -90,15 +57,10 @@ class Cells {
 
 }  // namespace
 
-MaskEvaluation evaluate_mask(const TileStore& store, const std::vector<Polygon>& fixed,
-                             const std::vector<Polygon>& other_static, const MaskEvaluationOptions& options) {
-  MaskEvaluation r;
-  const TileGrid& grid = store.grid();
+std::set<CellIndex> outline_cells(const TileGrid& grid, const std::vector<Polygon>& polygons) {
   const double res = grid.resolution();
-  Cells cells(store);
-  // Outline cells of the fixed footprints: each ring sampled at a quarter cell.
   std::set<CellIndex> outline;
-  for (const Polygon& p : fixed)
+  for (const Polygon& p : polygons)
     for (std::size_t i = 0; i < p.size(); ++i) {
       const Vec2 a = p[i], b = p[(i + 1) % p.size()];
       const int n = std::max(1, static_cast<int>(std::ceil(std::hypot(b.x - a.x, b.y - a.y) / (0.25 * res))));
@@ -107,7 +69,40 @@ MaskEvaluation evaluate_mask(const TileStore& store, const std::vector<Polygon>&
         outline.insert(grid.cell_of({a.x + u * (b.x - a.x), a.y + u * (b.y - a.y)}));
       }
     }
-  for (const CellIndex& c : outline) {
+  return outline;
+}
+
+FootprintSet::FootprintSet(const std::vector<Polygon>& polygons) : polygons_(polygons) {
+  for (const Polygon& p : polygons) {
+    Box b{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+          -std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+    for (const Vec2& v : p) {
+      b.x0 = std::min(b.x0, v.x);
+      b.y0 = std::min(b.y0, v.y);
+      b.x1 = std::max(b.x1, v.x);
+      b.y1 = std::max(b.y1, v.y);
+    }
+    boxes_.push_back(b);
+  }
+}
+
+bool FootprintSet::near(Vec2 p, double tolerance) const {
+  for (std::size_t i = 0; i < polygons_.size(); ++i) {
+    const Box& b = boxes_[i];
+    if (p.x < b.x0 - tolerance || p.x > b.x1 + tolerance || p.y < b.y0 - tolerance || p.y > b.y1 + tolerance)
+      continue;
+    if (distance_to(polygons_[i], p) <= tolerance) return true;
+  }
+  return false;
+}
+
+MaskEvaluation evaluate_mask(const TileStore& store, const std::vector<Polygon>& fixed,
+                             const std::vector<Polygon>& other_static, const MaskEvaluationOptions& options) {
+  MaskEvaluation r;
+  const TileGrid& grid = store.grid();
+  const double res = grid.resolution();
+  Cells cells(store);
+  for (const CellIndex& c : outline_cells(grid, fixed)) {
     bool observed = false, near = false;
     for (int dy = -1; dy <= 1; ++dy)
       for (int dx = -1; dx <= 1; ++dx) {
@@ -121,7 +116,7 @@ MaskEvaluation evaluate_mask(const TileStore& store, const std::vector<Polygon>&
     if (near) ++r.truth_found_near;
   }
   // Every fixed cell of the mask, classified.
-  const Footprints fixed_fp(fixed), static_fp(other_static);
+  const FootprintSet fixed_fp(fixed), static_fp(other_static);
   const double tol = options.tolerance_m + 0.5 * std::sqrt(2.0) * res;  // from the cell centre
   for (const TileKey& k : store.list()) {
     const Tile* t = cells.tile(k);

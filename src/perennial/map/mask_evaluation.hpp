@@ -9,6 +9,7 @@
 // near a structure that is not part of the fixed mask (a bush, a kerb); otherwise it is a false positive
 // (a parked car, a ghost).
 #include <cstddef>
+#include <set>
 #include <vector>
 
 #include "perennial/map/fixed_mask.hpp"
@@ -45,6 +46,27 @@ struct MaskEvaluation {
   [[nodiscard]] double static_precision() const {
     return mask_cells ? double(mask_on_fixed + mask_on_static) / double(mask_cells) : 0.0;
   }
+};
+
+/// The cells the outlines of `polygons` pass through (each ring sampled at a quarter cell): the truth
+/// cells of a mask (here) and of a built map (mapping/map_truth), the LiDAR sees surfaces, not insides.
+std::set<CellIndex> outline_cells(const TileGrid& grid, const std::vector<Polygon>& polygons);
+
+/// A set of footprints with their bounding boxes, for "is this point within tolerance of one of them".
+/// Holds a reference to `polygons`: they must outlive it.
+class FootprintSet {
+ public:
+  explicit FootprintSet(const std::vector<Polygon>& polygons);
+  /// Whether p lies inside a footprint (even-odd rule, rings of >= 3 points) or within `tolerance` of an
+  /// edge of one [m].
+  [[nodiscard]] bool near(Vec2 p, double tolerance) const;
+
+ private:
+  struct Box {
+    double x0, y0, x1, y1;
+  };
+  const std::vector<Polygon>& polygons_;
+  std::vector<Box> boxes_;
 };
 
 /// Evaluates the mask tiles of `store`. `fixed`: footprints of the fixed structures; `other_static`:

@@ -25,15 +25,36 @@ void MapBuilderOptions::validate() const {
     throw OptionsError("map builder: elastic_max_start_sigma_m must be > 0");
   if (!(local_map_key_distance_m >= 0.0) || !(local_map_key_yaw_rad >= 0.0))
     throw OptionsError("map builder: local_map_key_distance_m and local_map_key_yaw_rad must be >= 0");
+  if (!(loop_radius_m > 0.0) || !(loop_min_age_s >= 0.0) || !(loop_period_s >= 0.0) ||
+      !(loop_sigma_m > 0.0) || !(loop_gate_m > 0.0) || !(loop_icp_prior_sigma_xy_m > 0.0) ||
+      !(loop_icp_prior_sigma_yaw_rad > 0.0))
+    throw OptionsError(
+        "map builder: loop radius, sigma, gate and prior sigmas must be > 0, age and period >= 0");
   smoother.validate();
+  if (frame.hit_guard_cells < 0 || !(frame.free_margin_m >= 0.0))
+    throw OptionsError("map builder: frame.hit_guard_cells and frame.free_margin_m must be >= 0");
   if (update.delta < 1 || update.delta > 100)
     throw OptionsError("map builder: update delta must be in 1..100");
   scan_to_scan.validate();
   relaxation.validate();
 }
 
+namespace {
+ScanToScanOptions loop_options(const MapBuilderOptions& o) {
+  ScanToScanOptions s = o.scan_to_scan;
+  s.icp_prior_sigma_xy_m = o.loop_icp_prior_sigma_xy_m;
+  s.icp_prior_sigma_yaw_rad = o.loop_icp_prior_sigma_yaw_rad;
+  return s;
+}
+}  // namespace
+
 MapBuilder::MapBuilder(map::TileCache* cache, const MapBuilderOptions& options)
-    : cache_(cache), options_(options), matcher_(options.scan_to_scan), rng_(options.seed) {
+    : cache_(cache),
+      options_(options),
+      matcher_(options.scan_to_scan),
+      rng_(options.seed),
+      loop_matcher_(loop_options(options)),
+      loop_rng_(options.seed + 1) {
   options_.validate();
   if (options_.project && cache_ == nullptr) throw OptionsError("map builder: projecting needs a tile cache");
 }
@@ -122,15 +143,20 @@ void MapBuilder::add(const ScanInput& input) {
   add_frame(input, last.pose.compose(T_prev_cur));
   buffer_.back().link = link;
   if (use_local_map()) update_local_map(buffer_.back());
+  if (elastic && options_.loop_closures) close_loop(buffer_.back());
   const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);
   if (!elastic && new_frames >= options_.buffer_size) close_buffer(false);
   if (elastic && new_frames >= options_.buffer_size + options_.elastic_lag_frames) close_elastic(false);
 }
 
 void MapBuilder::add_fix(const ChainFix& fix) {
-  if (!fixes_.empty() && fix.stamp < fixes_.back().stamp)
+  if (fix.stamp < last_gps_fix_stamp_)
     throw InputError("map builder: GPS fixes must be handed in time order");
-  fixes_.push_back(fix);
+  last_gps_fix_stamp_ = fix.stamp;
+  // After the loop-closure fixes (close_loop) that may already stand at later stamps.
+  fixes_.insert(std::upper_bound(fixes_.begin(), fixes_.end(), fix,
+                                 [](const ChainFix& a, const ChainFix& b) { return a.stamp < b.stamp; }),
+                fix);
 }
 
 void MapBuilder::close_elastic(bool last) {
@@ -165,6 +191,10 @@ void MapBuilder::close_elastic(bool last) {
     ++relaxed_frames_;
     frame_poses_[buffer_[i].output_index].pose = buffer_[i].pose;
     project(buffer_[i]);
+    if (options_.loop_closures && buffer_[i].scan.stamp >= last_past_stamp_ + options_.loop_period_s) {
+      past_.push_back({buffer_[i].scan, buffer_[i].pose});
+      last_past_stamp_ = buffer_[i].scan.stamp;
+    }
   }
   ++report_.buffers;
   residual_sum_ += r.rms_fix_residual_m;
@@ -174,6 +204,37 @@ void MapBuilder::close_elastic(bool last) {
   }
   if (relaxed_frames_ > 0) report_.mean_correction_m = correction_sum_ / static_cast<double>(relaxed_frames_);
   report_.mean_rms_residual_m = residual_sum_ / static_cast<double>(report_.buffers);
+}
+
+void MapBuilder::close_loop(const Frame& f) {
+  const double t = f.scan.stamp;
+  if (t < last_loop_stamp_ + options_.loop_period_s) return;
+  const PastFrame* best = nullptr;
+  double best_d = options_.loop_radius_m;
+  for (const PastFrame& p : past_) {
+    if (p.scan.stamp > t - options_.loop_min_age_s) break;  // past_ is in time order
+    const double d = std::hypot(p.pose.x - f.pose.x, p.pose.y - f.pose.y);
+    if (d < best_d) best_d = d, best = &p;
+  }
+  if (best == nullptr) return;
+  last_loop_stamp_ = t;
+  ++report_.loop_matches;
+  // The prediction is the chain pose of the new frame (a few cm off after the last window's solve); its
+  // spread is that of the chain, not of an odometry step.
+  const Pose2 predicted = best->pose.inverse().compose(f.pose);
+  const double sxy = 0.1, syaw = 0.02;
+  const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
+  const ReferenceFrame ref = ReferenceFrame::build(best->scan, options_.scan_to_scan);
+  const ScanToScanResult m = loop_matcher_.match(ref, f.scan, predicted, cov, loop_rng_);
+  if (!m.accepted) return;
+  if (std::hypot(m.T_prev_cur.x - predicted.x, m.T_prev_cur.y - predicted.y) > options_.loop_gate_m) return;
+  const Vec2 antenna = best->pose.compose(m.T_prev_cur).apply(options_.lever_arm_car);
+  const ChainFix fix{t, antenna, options_.loop_sigma_m * options_.loop_sigma_m};
+  // fixes_ holds the day's GPS fixes ahead of the scans: keep it in time order.
+  fixes_.insert(std::upper_bound(fixes_.begin(), fixes_.end(), fix,
+                                 [](const ChainFix& a, const ChainFix& b) { return a.stamp < b.stamp; }),
+                fix);
+  ++report_.loop_closures;
 }
 
 void MapBuilder::close_buffer(bool last) {
@@ -251,7 +312,7 @@ void MapBuilder::update_local_map(const Frame& f) {
 
 void MapBuilder::project(const Frame& f) {
   if (!options_.project) return;
-  const map::MapFrame frame = map::build_map_frame(cache_->grid(), f.scan, f.pose);
+  const map::MapFrame frame = map::build_map_frame(cache_->grid(), f.scan, f.pose, options_.frame);
   report_.cells_changed += map::apply_map_frame(*cache_, frame, options_.update).changed_cells;
   cache_->end_scan();
 }

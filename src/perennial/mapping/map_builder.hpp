@@ -31,6 +31,7 @@
 // scan is placed against the same keyframes, so the error does not grow with the number of scans but with
 // the number of keyframes. The link stays T_prev_cur (derived from the match against the keyframe).
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <random>
 #include <vector>
@@ -97,11 +98,43 @@ struct MapBuilderOptions {
   double local_map_key_distance_m = 0.5;  ///< chain motion from the last keyframe that makes a new one [m]
   double local_map_key_yaw_rad = 0.25;    ///< ... or turn [rad]
   Vec2 lever_arm_car{};                   ///< GPS antenna in the car frame (x forward, y left) [m]
+  /// kElasticChain, loop closures: where the drive passes a place again, the new frame is matched (once per
+  /// loop_period_s) on the scan of a final frame of the earlier pass (within loop_radius_m of the chain
+  /// pose, at least loop_min_age_s older), and the antenna position that frame's pose predicts through the
+  /// match joins the elastic chain as one more fix of sigma loop_sigma_m (the earlier pass's own error):
+  /// the two passes' GPS errors are independent (the simulated RTK-fixed errors decorrelate within ~20 s),
+  /// so the later pass averages both; the earlier pass is already final (fixed lag), only the later one
+  /// gains. Oracle (out/h-mapping4/oracle_chain.cpp, links with the matcher's measured noise): day-1 mean
+  /// 2.36 -> 2.19 cm. Measured (simulated days 1 / 2, hit guard 3): frame error mean 2.79 / 2.82 cm
+  /// without, 2.50 / 2.56 cm with sigma 0.015 (0.02: 2.57 / 2.66; 0.03: 2.66 / 2.73), max unchanged (the
+  /// RTK-float ends), ~33 closures a day.
+  bool loop_closures = true;
+  double loop_radius_m = 2.0;
+  double loop_min_age_s = 30.0;
+  double loop_period_s = 1.0;
+  double loop_sigma_m = 0.015;
+  double loop_gate_m = 0.3;  ///< a loop match farther than this from the chain's prediction is rejected [m]
+  /// Odometry prior of the loop match's point-to-line refinement: weak (the prediction is the chain's, a
+  /// few centimetres off, not a short odometry step).
+  double loop_icp_prior_sigma_xy_m = 0.2;
+  double loop_icp_prior_sigma_yaw_rad = 0.05;
   ChainSmootherOptions smoother;
   bool project = true;  ///< false: poses only, no tile writes (evaluation runs)
   ScanToScanOptions scan_to_scan;
   RelaxationOptions relaxation;
   map::MapUpdateOptions update{6, false};  ///< eq. 2 with delta 6; building ignores any mask
+  /// The ray model of the projected frames (map_frame.hpp; build-map --hit-guard). A free ray that grazes
+  /// a surface frees the cells just in front of it, so the occupied band of a built map sits behind each
+  /// surface as seen from the drive; hit_guard_cells keeps a scan's rays off the cells near its own hits.
+  /// Measured on simulated days 1 / 2 (elastic-chain poses; recall over the outline cells the true-pose
+  /// map at guard 0 marks; out/h-mapping4/run_guard.sh): guard 0: strict 69.4 / 76.6 %, within one cell
+  /// 93.2 / 92.8 %, false-occupied 5.84 / 4.26 %; 1: 78.6 / 79.3, 94.0 / 93.9, 5.32 / 3.67; 2: 85.3 /
+  /// 82.5, 94.4 / 94.8, 5.37 / 3.49; 3: 88.0 / 85.6, 94.5 / 95.1, 5.59 / 3.65; 4: 89.4 / 86.8, 94.7 /
+  /// 95.3, 5.62 / 3.65. Best for a map's recall: 3 (past it the gain is small and every ring more keeps a
+  /// scan from clearing cells nearer its hits). The default stays map_frame's (0): with 3 in the truth-pose
+  /// maps of the tests, the map-only kidnapping is no longer detected (Kidnapping.IsDetectedFromTheMapAlone)
+  /// and a simulated scan lands on a second optimum 1.03 m off (SimulatedScanMatch); see the report.
+  map::MapFrameOptions frame;
   std::uint64_t seed = 1;
   void validate() const;  ///< throws OptionsError
 };
@@ -123,6 +156,8 @@ struct MapBuilderReport {
   std::size_t matches = 0;
   std::size_t matches_rejected = 0;  ///< odometry used for that link of the chain
   std::size_t keyframes = 0;         ///< local-map keyframes made
+  std::size_t loop_matches = 0;      ///< loop-closure matches tried (loop_closures)
+  std::size_t loop_closures = 0;     ///< ... accepted and added as fixes
   std::size_t buffers = 0;
   double max_correction_m = 0.0;  ///< largest relaxation translation of a buffer's new frames [m]
   double mean_correction_m = 0.0;
@@ -171,6 +206,8 @@ class MapBuilder {
   void close_buffer(bool last);
   void close_elastic(bool last);
   void project(const Frame& f);
+  /// loop_closures: matches the newest frame on an earlier pass's final frame and adds the fix it gives.
+  void close_loop(const Frame& f);
   /// Makes the newest frame a keyframe of the local map when it moved enough, and rebuilds the sub-map.
   void update_local_map(const Frame& f);
   [[nodiscard]] bool use_local_map() const { return options_.local_map_keyframes > 1; }
@@ -179,6 +216,16 @@ class MapBuilder {
   MapBuilderOptions options_;
   ScanToScanMatcher matcher_;
   std::mt19937_64 rng_;
+  ScanToScanMatcher loop_matcher_;
+  std::mt19937_64 loop_rng_;  ///< its own stream: with no loop found the chain's matches are unchanged
+  struct PastFrame {          ///< a final frame kept for loop closures (its scan, not its 2.5 MB grid)
+    OccupancyVector scan;
+    Pose2 pose;
+  };
+  std::vector<PastFrame> past_;
+  double last_past_stamp_ = -std::numeric_limits<double>::infinity();
+  double last_loop_stamp_ = -std::numeric_limits<double>::infinity();
+  double last_gps_fix_stamp_ = -std::numeric_limits<double>::infinity();
   struct Keyframe {
     std::vector<Point2f> points;  ///< car frame
     Pose2 pose;                   ///< chain pose when it became a keyframe
