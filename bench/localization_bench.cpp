@@ -12,8 +12,12 @@
 //
 // The real-time factor is the drive's duration over the processing time, both as CPU time of the process
 // (what one core spends: robust on a shared machine) and as wall time (what `perennial localize` prints).
-// Settings: the defaults (fast); the same decoding every return; the defaults without the sub-map reuse
-// and the subset-scored samples (what those two save); slow: N poses, all points everywhere, fresh sub-maps.
+// Settings: the defaults (fast: band windows, occupancy vectors decoded on demand, only for the revolutions
+// the drive matches); the same with every revolution decoded up front (the former way); decoding every
+// return; the defaults without the sub-map reuse and the subset-scored samples (what those two save);
+// slow: every revolution decoded up front from every return, N poses, all points everywhere, fresh
+// sub-maps. The table checks that on demand and up front give the same occupancy vectors and the same
+// drive records, and times the decoding of one revolution.
 // Each setting runs --repeats times; the table shows the fastest run (timing noise only adds time), the
 // errors are the same in every run (the drive is deterministic).
 #include <fmt/format.h>
@@ -25,7 +29,6 @@
 #include <ctime>
 #include <exception>
 #include <filesystem>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -63,8 +66,38 @@ struct Run {
   double read_cpu = 0, decode_cpu = 0, drive_cpu = 0, wall = 0;
   [[nodiscard]] double cpu() const { return read_cpu + decode_cpu + drive_cpu; }
   lz::DriveSummary summary;
+  std::vector<lz::ScanRecord> records;
   std::size_t returns = 0, points = 0;
+  std::size_t made = 0;  ///< occupancy vectors made on demand during the drive
 };
+
+bool same_records(const std::vector<lz::ScanRecord>& a, const std::vector<lz::ScanRecord>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const lz::ScanRecord &x = a[i], &y = b[i];
+    if (x.stamp != y.stamp || x.estimate.x != y.estimate.x || x.estimate.y != y.estimate.y ||
+        x.estimate.yaw != y.estimate.yaw || x.matched != y.matched || x.accepted != y.accepted ||
+        x.map_updated != y.map_updated || x.index != y.index || x.state != y.state)
+      return false;
+  }
+  return true;
+}
+
+// Scans whose stamp or points differ.
+std::size_t differing_scans(const lz::Scans& a, const lz::Scans& b) {
+  if (a.size() != b.size()) return a.size() + b.size();
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const auto& x = a[i];
+    const auto& y = b[i];
+    bool same = a.stamp(i) == b.stamp(i) && x.stamp == y.stamp && x.points.size() == y.points.size() &&
+                x.free_from == y.free_from;
+    for (std::size_t j = 0; same && j < x.points.size(); ++j)
+      same = x.points[j].x == y.points[j].x && x.points[j].y == y.points[j].y;
+    differing += same ? 0 : 1;
+  }
+  return differing;
+}
 
 // The day's map at its true poses, masked like case 3 of the experiment.
 void build_truth_map(const fs::path& day_dir, const fs::path& map_dir, const fs::path& work) {
@@ -97,7 +130,7 @@ void build_truth_map(const fs::path& day_dir, const fs::path& map_dir, const fs:
 }
 
 Run run_once(const Setting& s, const fs::path& day_dir, const fs::path& map_src, const fs::path& work,
-             std::map<bool, lz::DayInputs>& decoded) {
+             lz::DayInputs& decoded) {
   const fs::path map_dir = work / "map-run";
   fs::remove_all(map_dir);
   fs::copy(map_src, map_dir, fs::copy_options::recursive);
@@ -113,9 +146,11 @@ Run run_once(const Setting& s, const fs::path& day_dir, const fs::path& map_src,
   r.read_cpu = in.read_cpu_seconds;
   r.decode_cpu = in.decode_cpu_seconds;
   r.summary = result.summary;
+  r.records = result.records;
   r.returns = in.lidar_returns;
   r.points = in.lidar_points;
-  decoded[s.decode.band_windows] = std::move(in);
+  r.made = in.scans.made();
+  decoded = std::move(in);
   return r;
 }
 
@@ -170,14 +205,19 @@ int run(int argc, char** argv) {
   std::vector<Setting> settings;
   lz::DriveOptions defaults;
   defaults.localizer.update = lz::UpdateMode::kMasked;
-  settings.push_back({"fast (defaults: band windows)", {true}, defaults});
-  settings.push_back({"every return a point", {false}, defaults});
+  lz::DecodeOptions up_front;
+  up_front.on_demand = false;
+  lz::DecodeOptions every_return = up_front;
+  every_return.band_windows = false;
+  settings.push_back({"fast (defaults: windows, on demand)", {}, defaults});
+  settings.push_back({"fast, decode all up front", up_front, defaults});
+  settings.push_back({"every return a point, up front", every_return, defaults});
   // The fast settings without the sub-map reuse and the subset-scored samples: what they save.
-  Setting plain{"fast, fresh sub-maps, all-point samples", {true}, defaults};
+  Setting plain{"fast, fresh sub-maps, all-point samples", {}, defaults};
   plain.drive.localizer.submap_reuse_m = 0.0;
   plain.drive.localizer.matcher.sample_points = 0;
   settings.push_back(plain);
-  Setting slow{fmt::format("slow: {} poses, all points", slow_poses), {false}, defaults};
+  Setting slow{fmt::format("slow: {} poses, all points, up front", slow_poses), every_return, defaults};
   slow.drive.localizer.matcher.num_poses = slow_poses;
   slow.drive.localizer.max_points = 0;
   slow.drive.localizer.matcher.sample_points = 0;  // every sample scored on every point
@@ -185,41 +225,41 @@ int run(int argc, char** argv) {
   settings.push_back(slow);
 
   std::vector<Run> best;
-  std::map<bool, lz::DayInputs> decoded;
-  for (const Setting& s : settings) {
+  std::vector<lz::DayInputs> decoded(3);  // of the first three settings, for the cross-checks
+  for (std::size_t i = 0; i < settings.size(); ++i) {
     Run b;
+    lz::DayInputs scratch;
     for (int k = 0; k < repeats; ++k) {
-      Run r = run_once(s, day_dir, map_src, work, decoded);
+      Run r = run_once(settings[i], day_dir, map_src, work, i < decoded.size() ? decoded[i] : scratch);
       if (k == 0 || r.cpu() < b.cpu()) b = std::move(r);
     }
     best.push_back(std::move(b));
   }
 
-  // The same occupancy vectors with and without the windows (the tests check it revolution by revolution).
-  const auto& fast_scans = decoded.at(true).scans;
-  const auto& plain_scans = decoded.at(false).scans;
-  std::size_t differing =
-      fast_scans.size() == plain_scans.size() ? 0 : fast_scans.size() + plain_scans.size();
-  for (std::size_t i = 0; differing == 0 && i < fast_scans.size(); ++i) {
-    const auto& a = fast_scans[i];
-    const auto& b = plain_scans[i];
-    bool same = a.stamp == b.stamp && a.points.size() == b.points.size();
-    for (std::size_t j = 0; same && j < a.points.size(); ++j)
-      same = a.points[j].x == b.points[j].x && a.points[j].y == b.points[j].y;
-    differing += same ? 0 : 1;
-  }
+  // On demand and up front: the same drive; with and without the windows: the same occupancy vectors (the
+  // tests check it revolution by revolution). Every scan of the on-demand inputs is made here (after the
+  // timing), and the CPU time per scan is the decoding of one revolution.
+  const bool same_drive = same_records(best[0].records, best[1].records);
+  const std::size_t made_in_drive = decoded[0].scans.made();
+  const double c_make = cpu_seconds();
+  for (std::size_t k = 0; k < decoded[0].scans.size(); ++k) (void)decoded[0].scans[k];
+  const std::size_t made_here = decoded[0].scans.made() - made_in_drive;
+  const double per_revolution_ms =
+      made_here > 0 ? 1e3 * (cpu_seconds() - c_make) / static_cast<double>(made_here) : 0.0;
+  const std::size_t differing_lazy = differing_scans(decoded[0].scans, decoded[1].scans);
+  const std::size_t differing = differing_scans(decoded[1].scans, decoded[2].scans);
 
   const double drive_s = best.front().summary.drive_duration_s;
   fmt::print("\n{}: {:.1f} s of drive, {} scans, --update masked, one core; fastest of {} runs\n",
              day_dir.string(), drive_s, best.front().summary.scans, repeats);
-  fmt::print("{:<40} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "setting",
+  fmt::print("{:<42} {:>8} {:>8} {:>8} {:>8} {:>7} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "setting",
              "read s", "decode s", "drive s", "CPU s", "RTF", "wall s", "RTF wall", "lat std", "lon std",
              "max err", "accepted");
   for (std::size_t i = 0; i < settings.size(); ++i) {
     const Run& r = best[i];
     const auto& s = r.summary;
     fmt::print(
-        "{:<40} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>6.0f}x {:>8.3f} {:>7.0f}x {:>6.2f}cm {:>6.2f}cm "
+        "{:<42} {:>8.3f} {:>8.3f} {:>8.3f} {:>8.3f} {:>6.0f}x {:>8.3f} {:>7.0f}x {:>6.2f}cm {:>6.2f}cm "
         "{:>6.2f}cm "
         "{:>4}/{:<4}\n",
         settings[i].name, r.read_cpu, r.decode_cpu, r.drive_cpu, r.cpu(), s.drive_duration_s / r.cpu(),
@@ -229,8 +269,16 @@ int run(int argc, char** argv) {
   for (std::size_t i = 0; i < settings.size(); ++i)
     fmt::print("{:<34} {} sub-maps assembled for {} matches\n", settings[i].name,
                best[i].summary.sub_maps_assembled, best[i].summary.counters.matches);
-  fmt::print("\nlidar: {} returns; {} made into points with the band windows, {} without\n", best[0].returns,
-             best[0].points, best[1].points);
+  fmt::print("\nlidar: {} returns; {} made into points with the band windows, {} without (up front)\n",
+             best[0].returns, best[1].points, best[2].points);
+  fmt::print(
+      "on demand: {} of {} revolutions decoded by the drive; one revolution {:.3f} ms CPU to decode "
+      "(pcap packets -> points -> occupancy vector, mean of the {} others)\n",
+      best[0].made, decoded[0].scans.size(), per_revolution_ms, made_here);
+  fmt::print("occupancy vectors on demand and up front: {}; drive records: {}\n",
+             differing_lazy == 0 ? "identical (every stamp and point)"
+                                 : fmt::format("{} scans DIFFER", differing_lazy),
+             same_drive ? "identical" : "DIFFER");
   fmt::print(
       "occupancy vectors with and without the windows: {}\n",
       differing == 0 ? "identical (every stamp and point)" : fmt::format("{} scans DIFFER", differing));
@@ -247,7 +295,7 @@ int run(int argc, char** argv) {
     fmt::print("\n");
   }
   if (out.empty()) fs::remove_all(work);
-  return differing == 0 ? 0 : 1;
+  return differing == 0 && differing_lazy == 0 && same_drive ? 0 : 1;
 }
 
 }  // namespace

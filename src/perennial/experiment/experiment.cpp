@@ -39,12 +39,12 @@ map::DayFoldStats learn_from_drive(map::StationarityMap& stats, const map::TileG
   map::DayObservations day(grid, o);
   std::size_t k = 0;  // records are the scans from the drive's start on, in order
   for (const localization::ScanRecord& rec : r.records) {
-    while (k < in.scans.size() && in.scans[k].stamp < rec.stamp) ++k;
+    while (k < in.scans.size() && in.scans.stamp(k) < rec.stamp) ++k;
     if (k == in.scans.size()) break;
-    if (in.scans[k].stamp != rec.stamp || !rec.accepted) continue;
-    day.add_scan(in.scans[k], rec.estimate);
+    if (in.scans.stamp(k) != rec.stamp || !rec.accepted) continue;
+    day.add_scan(in.scans[k], rec.estimate);  // an accepted scan was matched: decoded already
   }
-  return stats.add_day(fmt::format("{}@{:.3f}", in.name, in.scans.front().stamp), day, o);
+  return stats.add_day(fmt::format("{}@{:.3f}", in.name, in.scans.stamp(0)), day, o);
 }
 
 /// Occupancy share per day from a campaign manifest, if it matches what is asked.

@@ -225,11 +225,10 @@ double drive_time_of(const CarmenInputs& inputs, double log_stamp) {
 }
 
 void restore_log_stamps(const CarmenInputs& inputs, DriveResult& result) {
-  const std::vector<OccupancyVector>& scans = inputs.day.scans;
+  const std::vector<double>& scans = inputs.day.scans.stamps();
   for (ScanRecord& r : result.records) {
-    const auto it = std::lower_bound(scans.begin(), scans.end(), r.stamp,
-                                     [](const OccupancyVector& v, double t) { return v.stamp < t; });
-    if (it == scans.end() || it->stamp != r.stamp)
+    const auto it = std::lower_bound(scans.begin(), scans.end(), r.stamp);
+    if (it == scans.end() || *it != r.stamp)
       throw InputError(fmt::format("{}: drive record at t={:.6f} matches no scan",
                                    inputs.day.directory.string(), r.stamp));
     r.stamp = inputs.log_stamps[static_cast<std::size_t>(it - scans.begin())];

@@ -7,10 +7,13 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
+#include <stdexcept>
 
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
+#include "perennial/sensor/velodyne/vlp16_pcap_index.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
 namespace perennial::localization {
@@ -30,7 +33,46 @@ filter::Trajectory true_trajectory(const std::vector<sensor::TruePose>& rows) {
   return filter::Trajectory(std::move(poses));
 }
 
+// What the on-demand scans need to make revolution k's occupancy vector, shared by every copy of them.
+struct OnDemand {
+  sensor::Vlp16PcapIndex index;
+  sensor::OccupancyVectorBuilder builder;
+  filter::Trajectory odometry;
+  std::vector<std::size_t> sweep;  // index sweep of scan k
+  OnDemand(const std::filesystem::path& pcap, const sensor::Vlp16PcapOptions& options,
+           const sensor::OccupancyVectorBuilder& b, filter::Trajectory odom)
+      : index(pcap, options), builder(b), odometry(std::move(odom)) {}
+  [[nodiscard]] OccupancyVector make(std::size_t k) const {
+    return builder.build(index.revolution(sweep.at(k)),
+                         [this](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); });
+  }
+};
+
 }  // namespace
+
+Scans::Scans(std::vector<double> stamps, Make make)
+    : stamps_(std::move(stamps)),
+      make_(std::move(make)),
+      made_(std::make_shared<std::atomic<std::size_t>>(0)) {
+  for (std::size_t k = 0; k < stamps_.size(); ++k) slots_->emplace_back();
+}
+
+void Scans::push_back(OccupancyVector v) {
+  stamps_.push_back(v.stamp);
+  Slot& slot = slots_->emplace_back();
+  std::call_once(slot.once, [&] { slot.value = std::move(v); });
+}
+
+const OccupancyVector& Scans::operator[](std::size_t k) const {
+  if (k >= stamps_.size()) throw std::out_of_range(fmt::format("scan {} of {}", k, stamps_.size()));
+  Slot& slot = (*slots_)[k];
+  // call_once: one thread makes the vector, the others wait; an exception leaves it to the next call.
+  std::call_once(slot.once, [&] {
+    slot.value = make_(k);
+    made_->fetch_add(1, std::memory_order_relaxed);
+  });
+  return slot.value;
+}
 
 DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,
                           const filter::GpsFusionOptions& ground_truth, const DecodeOptions& decode) {
@@ -108,23 +150,48 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
   if (decode.band_windows)
     pcap.decoder.laser_windows =
         sensor::band_range_windows(pcap.decoder.calibration, ov, day.T_car_lidar.isometry());
-  sensor::Vlp16PcapReader reader(day.files.lidar_pcap, pcap);
-  const auto pose_at = [&](double t) { return *odom_trajectory.at(t, filter::Extrapolation::kClamp); };
   const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
-  while (auto revolution = reader.next()) {
-    if (revolution->points.empty() && revolution->returns == 0) continue;  // nothing decoded
-    const double stamp = builder.reference_time(*revolution);
-    if (stamp < t_begin || stamp > t_end) continue;  // no odometry to predict with
-    if (!in.scans.empty() && stamp <= in.scans.back().stamp) {
-      ++in.scans_time_backwards;  // a sweep older than the previous one: the filter cannot go back
-      continue;
+  // A revolution is kept when it has returns, lies inside the odometry (to predict with) and is newer
+  // than the one before (the filter cannot go back); its stamp is known from its returns' times alone.
+  const auto keep = [&](const sensor::LidarRevolution& revolution, double stamp, double previous) {
+    if (revolution.points.empty() && revolution.returns == 0) return false;  // nothing decoded
+    if (stamp < t_begin || stamp > t_end) return false;                      // no odometry
+    if (previous >= stamp) {
+      ++in.scans_time_backwards;
+      return false;
     }
-    in.scans.push_back(builder.build(*revolution, pose_at));
+    return true;
+  };
+  sensor::Vlp16PcapStats stats;
+  double previous = -std::numeric_limits<double>::infinity();
+  if (decode.on_demand) {
+    auto source = std::make_shared<OnDemand>(day.files.lidar_pcap, pcap, builder, odom_trajectory);
+    std::vector<double> stamps;
+    for (std::size_t k = 0; k < source->index.size(); ++k) {
+      const sensor::LidarRevolution& sweep = source->index.sweep(k);
+      const double stamp = builder.reference_time(sweep);
+      if (!keep(sweep, stamp, previous)) continue;
+      stamps.push_back(stamp);
+      source->sweep.push_back(k);
+      previous = stamp;
+    }
+    stats = source->index.stats();
+    in.scans = Scans(std::move(stamps), [source](std::size_t k) { return source->make(k); });
+  } else {
+    sensor::Vlp16PcapReader reader(day.files.lidar_pcap, pcap);
+    const auto pose_at = [&](double t) { return *odom_trajectory.at(t, filter::Extrapolation::kClamp); };
+    while (auto revolution = reader.next()) {
+      const double stamp = builder.reference_time(*revolution);
+      if (!keep(*revolution, stamp, previous)) continue;
+      in.scans.push_back(builder.build(*revolution, pose_at));
+      previous = stamp;
+    }
+    stats = reader.stats();
   }
-  in.lidar_returns = reader.stats().returns;
-  in.lidar_points = reader.stats().points;
-  in.pcap_packets_skipped = reader.stats().skipped();
-  in.pcap_gaps = reader.stats().gaps;
+  in.lidar_returns = stats.returns;
+  in.lidar_points = stats.points;
+  in.pcap_packets_skipped = stats.skipped();
+  in.pcap_gaps = stats.gaps;
   if (in.pcap_gaps > 0)
     in.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", in.pcap_gaps));
   if (in.pcap_packets_skipped > 0)

@@ -1,8 +1,16 @@
 #pragma once
-// Everything a drive needs from a day folder, read and decoded once: odometry, the RTK filter, the truth,
-// and the occupancy vector of every revolution. Several localizations of the same day (the experiment's
-// cases) share one DayInputs instead of decoding the pcap again.
+// Everything a drive needs from a day folder, read once: odometry, the RTK filter, the truth, and the
+// occupancy vector of every revolution -- made when first used (a drive matches about one revolution in
+// three) and then kept. Several localizations of the same day (the experiment's cases, in parallel threads)
+// share one DayInputs instead of decoding the pcap again.
+#include <atomic>
+#include <cstddef>
+#include <deque>
 #include <filesystem>
+#include <functional>
+#include <iterator>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,6 +23,87 @@
 
 namespace perennial::localization {
 
+/// The occupancy vectors of a drive, time-ordered: their stamps known up front, each vector made on first
+/// access (by the function given, at most once, whichever thread asks first; the others wait for it) and
+/// kept. Reads like a std::vector<OccupancyVector>: size(), [k], front(), back(), iteration. A copy shares
+/// the vectors made so far and to come (they are the same data).
+class Scans {
+ public:
+  using Make = std::function<OccupancyVector(std::size_t k)>;
+
+  Scans() = default;
+  /// stamps[k] is the stamp make(k) returns (time-ordered).
+  Scans(std::vector<double> stamps, Make make);
+
+  /// Appends a vector made already (scans filled by hand, CARMEN logs); only while building.
+  void push_back(OccupancyVector v);
+  void reserve(std::size_t n) { stamps_.reserve(n); }
+
+  [[nodiscard]] std::size_t size() const { return stamps_.size(); }
+  [[nodiscard]] bool empty() const { return stamps_.empty(); }
+  /// Scan k's stamp, without making it.
+  [[nodiscard]] double stamp(std::size_t k) const { return stamps_.at(k); }
+  [[nodiscard]] const std::vector<double>& stamps() const { return stamps_; }
+  /// Scan k, made now if it was not (throws what the making throws, e.g. InputError; a later call tries
+  /// again).
+  const OccupancyVector& operator[](std::size_t k) const;
+  [[nodiscard]] const OccupancyVector& front() const { return (*this)[0]; }
+  [[nodiscard]] const OccupancyVector& back() const { return (*this)[size() - 1]; }
+  /// Scans made by the function so far (not those pushed).
+  [[nodiscard]] std::size_t made() const { return made_ ? made_->load() : 0; }
+
+  class const_iterator {
+   public:
+    using iterator_category = std::random_access_iterator_tag;
+    using value_type = OccupancyVector;
+    using difference_type = std::ptrdiff_t;
+    using pointer = const OccupancyVector*;
+    using reference = const OccupancyVector&;
+    const_iterator() = default;
+    const_iterator(const Scans* s, std::size_t k) : s_(s), k_(static_cast<difference_type>(k)) {}
+    reference operator*() const { return (*s_)[static_cast<std::size_t>(k_)]; }
+    pointer operator->() const { return &**this; }
+    reference operator[](difference_type n) const { return *(*this + n); }
+    const_iterator& operator++() { return ++k_, *this; }
+    const_iterator operator++(int) {
+      const_iterator t = *this;
+      ++k_;
+      return t;
+    }
+    const_iterator& operator--() { return --k_, *this; }
+    const_iterator operator--(int) {
+      const_iterator t = *this;
+      --k_;
+      return t;
+    }
+    const_iterator& operator+=(difference_type n) { return k_ += n, *this; }
+    const_iterator& operator-=(difference_type n) { return k_ -= n, *this; }
+    friend const_iterator operator+(const_iterator i, difference_type n) { return i += n; }
+    friend const_iterator operator+(difference_type n, const_iterator i) { return i += n; }
+    friend const_iterator operator-(const_iterator i, difference_type n) { return i -= n; }
+    friend difference_type operator-(const const_iterator& a, const const_iterator& b) { return a.k_ - b.k_; }
+    friend bool operator==(const const_iterator& a, const const_iterator& b) { return a.k_ == b.k_; }
+    friend auto operator<=>(const const_iterator& a, const const_iterator& b) { return a.k_ <=> b.k_; }
+
+   private:
+    const Scans* s_ = nullptr;
+    difference_type k_ = 0;
+  };
+  [[nodiscard]] const_iterator begin() const { return {this, 0}; }
+  [[nodiscard]] const_iterator end() const { return {this, size()}; }
+
+ private:
+  struct Slot {
+    std::once_flag once;
+    OccupancyVector value;
+  };
+  std::vector<double> stamps_;
+  // A deque: slots (a once_flag cannot move) stay where they are while scans are pushed.
+  std::shared_ptr<std::deque<Slot>> slots_ = std::make_shared<std::deque<Slot>>();
+  Make make_;
+  std::shared_ptr<std::atomic<std::size_t>> made_;
+};
+
 struct DayInputs {
   std::filesystem::path directory;
   std::string name;  ///< the day folder's name
@@ -23,18 +112,19 @@ struct DayInputs {
   std::optional<filter::Trajectory> truth;  ///< simulator truth, else the RTK filter
   std::string truth_source;                 ///< "simulator", "rtk_filter" or "none"
   double rtk_rms_vs_truth_m = -1.0;         ///< RTK filter against the simulator truth, -1 if unknown
-  std::vector<OccupancyVector> scans;       ///< one per revolution inside the odometry, time-ordered
+  Scans scans;                              ///< one per revolution inside the odometry, time-ordered
   std::size_t scans_time_backwards = 0;     ///< revolutions older than the previous one (dropped)
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::vector<std::string> warnings;
   double read_seconds = 0.0;    ///< recordings, odometry, RTK filter
-  double decode_seconds = 0.0;  ///< pcap -> occupancy vectors
+  double decode_seconds = 0.0;  ///< pcap -> sweeps and stamps (and every occupancy vector if not on demand)
   /// The same two stages in CPU time of the process (what one core spends, whatever else the machine runs).
   double read_cpu_seconds = 0.0;
   double decode_cpu_seconds = 0.0;
   std::size_t lidar_returns = 0;  ///< returns in the pcap's sweeps
-  std::size_t lidar_points = 0;   ///< of them made into points (see DecodeOptions::band_windows)
+  /// Of them made into points (see DecodeOptions::band_windows) when decoded up front; 0 on demand.
+  std::size_t lidar_points = 0;
 };
 
 /// How the pcap is decoded (the result is the same either way; for benchmarks and cross-checks).
@@ -42,6 +132,10 @@ struct DecodeOptions {
   /// true: the decoder makes points only of returns that can reach the occupancy vector's height band
   /// (sensor::band_range_windows); false: of every return, as a generic pcap reader does.
   bool band_windows = true;
+  /// true: the pcap is read up front for the revolutions' timing and packets only, and a revolution's
+  /// occupancy vector is decoded when first used (most are not: see Localizer::scan_due); false: every
+  /// revolution is decoded while loading (the former way, for benchmarks and cross-checks).
+  bool on_demand = true;
 };
 
 /// Reads and decodes a day folder. Throws InputError naming the file on unreadable input.

@@ -49,10 +49,11 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
 
   std::optional<Localizer> localizer;
   double previous_stamp = 0.0;
-  const double t_begin = in.scans.front().stamp, t_end = in.scans.back().stamp;
+  const double t_begin = in.scans.stamp(0), t_end = in.scans.stamp(in.scans.size() - 1);
   double last_progress = -1.0;
-  for (const OccupancyVector& scan : in.scans) {
-    const double stamp = scan.stamp;
+  double on_demand_s = 0.0;  // making the occupancy vectors of the matched revolutions
+  for (std::size_t k = 0; k < in.scans.size(); ++k) {
+    const double stamp = in.scans.stamp(k);
     if (!localizer) {
       Pose2 start;
       if (options.initial_pose) {
@@ -86,7 +87,16 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
         hint =
             PositionHint{{p->x, p->y}, P ? std::sqrt(std::max(0.5 * ((*P)(0, 0) + (*P)(1, 1)), 0.0)) : 1.0};
       }
-    const ScanOutcome o = localizer->process(scan, hint);
+    // Only a revolution whose points are used is decoded (in.scans makes it on first access); the others
+    // take the same outcome from their stamp alone.
+    const OccupancyVector* scan = nullptr;
+    if (localizer->scan_due(stamp)) {
+      const auto t_scan = Clock::now();
+      scan = &in.scans[k];
+      on_demand_s += std::chrono::duration<double>(Clock::now() - t_scan).count();
+    }
+    const ScanOutcome o =
+        scan != nullptr ? localizer->process(*scan, hint) : localizer->process_without_points(stamp);
     ScanRecord r;
     r.stamp = o.stamp;
     r.estimate = o.estimate;
@@ -116,6 +126,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   cache.flush();  // atomic tile writes; a failure throws here with the file named
   s.stage_seconds.push_back({"recordings, odometry, RTK filter", in.read_seconds});
   s.stage_seconds.push_back({"read pcap, occupancy vectors", in.decode_seconds});
+  s.stage_seconds.push_back({"occupancy vectors on demand", on_demand_s});
   s.stage_seconds.push_back({"occupancy vector thinning", localizer->stage_times().occupancy_vector});
   s.stage_seconds.push_back({"sub-maps", localizer->stage_times().sub_map});
   s.stage_seconds.push_back({"matching", localizer->stage_times().matching});

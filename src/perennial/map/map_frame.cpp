@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace perennial::map {
@@ -12,10 +13,16 @@ std::size_t MapFrame::count(FrameCell state) const {
 
 namespace {
 
+// A frame cell's state while the rays are traced: guarded (MapFrameOptions::hit_guard_cells) and neither
+// hit nor free; back to unknown once every ray is traced. One byte test then decides "may a ray free it".
+constexpr auto kGuarded = static_cast<FrameCell>(3);
+static_assert(static_cast<int>(FrameCell::kUnknown) == 0,
+              "apply_map_frame skips unknown cells as zero bytes");
+
 /// Marks free every cell the segment a -> b crosses before the cell holding b (Amanatides & Woo traversal,
-/// so no crossed cell is skipped, unlike Bresenham on a corner). Coordinates in cells relative to the frame.
-void trace_free(MapFrame& f, const std::vector<std::uint8_t>& guarded, double ax, double ay, double bx,
-                double by) {
+/// so no crossed cell is skipped, unlike Bresenham on a corner); hit and guarded cells stay as they are.
+/// Coordinates in cells relative to the frame.
+void trace_free(MapFrame& f, double ax, double ay, double bx, double by) {
   auto ix = static_cast<std::int64_t>(std::floor(ax)), iy = static_cast<std::int64_t>(std::floor(ay));
   const auto ex = static_cast<std::int64_t>(std::floor(bx)), ey = static_cast<std::int64_t>(std::floor(by));
   const double dx = bx - ax, dy = by - ay;
@@ -26,13 +33,15 @@ void trace_free(MapFrame& f, const std::vector<std::uint8_t>& guarded, double ax
                           : (step_x < 0 ? (ax - static_cast<double>(ix)) * t_dx : kInf);
   double t_y = step_y > 0 ? (static_cast<double>(iy) + 1.0 - ay) * t_dy
                           : (step_y < 0 ? (ay - static_cast<double>(iy)) * t_dy : kInf);
+  FrameCell* cells = f.cells.data();
+  const auto width = static_cast<std::uint64_t>(f.width), height = static_cast<std::uint64_t>(f.height);
   // At most |ex - ix| + |ey - iy| steps: bounds the loop whatever the rounding.
   std::int64_t steps = std::abs(ex - ix) + std::abs(ey - iy);
   while (steps-- >= 0 && !(ix == ex && iy == ey)) {
-    if (ix >= 0 && iy >= 0 && ix < f.width && iy < f.height) {
-      const std::size_t k = static_cast<std::size_t>(iy) * f.width + ix;
-      if (f.cells[k] != FrameCell::kHit && (guarded.empty() || guarded[k] == 0))
-        f.cells[k] = FrameCell::kFree;
+    // One unsigned comparison per axis (a negative index wraps far above the size).
+    if (static_cast<std::uint64_t>(ix) < width && static_cast<std::uint64_t>(iy) < height) {
+      FrameCell& c = cells[static_cast<std::uint64_t>(iy) * width + static_cast<std::uint64_t>(ix)];
+      if (c == FrameCell::kUnknown) c = FrameCell::kFree;  // not hit, not guarded, not free already
     }
     if (t_x < t_y) {
       t_x += t_dx;
@@ -80,17 +89,17 @@ MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, cons
     f.cells[static_cast<std::size_t>(c.y - lo.y) * f.width + (c.x - lo.x)] = FrameCell::kHit;
   }
   // The guard band around the hits (MapFrameOptions::hit_guard_cells): no ray of this scan frees it.
-  std::vector<std::uint8_t> guarded;
-  if (const int g = options.hit_guard_cells; g > 0) {
-    guarded.assign(f.cells.size(), 0);
+  const int g = options.hit_guard_cells;
+  if (g > 0)
     for (const Vec2& w : hits) {
       const CellIndex c = grid.cell_of(w);
       const int x = static_cast<int>(c.x - lo.x), y = static_cast<int>(c.y - lo.y);
-      for (int v = std::max(0, y - g); v <= std::min(f.height - 1, y + g); ++v)
+      for (int v = std::max(0, y - g); v <= std::min(f.height - 1, y + g); ++v) {
+        FrameCell* row = f.cells.data() + static_cast<std::size_t>(v) * f.width;
         for (int u = std::max(0, x - g); u <= std::min(f.width - 1, x + g); ++u)
-          guarded[static_cast<std::size_t>(v) * f.width + u] = 1;
+          if (row[u] == FrameCell::kUnknown) row[u] = kGuarded;
+      }
     }
-  }
   const double sx = sensor.x * inv - static_cast<double>(lo.x),
                sy = sensor.y * inv - static_cast<double>(lo.y);
   const double margin_cells = options.free_margin_m * inv;
@@ -101,8 +110,9 @@ MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, cons
     const double start = static_cast<double>(from[i]) * len, end = len - margin_cells;
     if (end <= start || len <= 0.0) continue;
     const double ux = dx / len, uy = dy / len;
-    trace_free(f, guarded, sx + ux * start, sy + uy * start, sx + ux * end, sy + uy * end);
+    trace_free(f, sx + ux * start, sy + uy * start, sx + ux * end, sy + uy * end);
   }
+  if (g > 0) std::replace(f.cells.begin(), f.cells.end(), kGuarded, FrameCell::kUnknown);
   return f;
 }
 
@@ -120,23 +130,41 @@ MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const Ma
       const std::int64_t x0 = std::max(first.x, frame.origin.x), x1 = std::min(first.x + n - 1, last.x);
       const std::int64_t y0 = std::max(first.y, frame.origin.y), y1 = std::min(first.y + n - 1, last.y);
       Tile* tile = nullptr;
+      const std::uint8_t* fixed = nullptr;  // the tile's mask when it is respected
+      std::uint8_t* occupancy = nullptr;
       bool changed = false;
+      const auto w = static_cast<std::size_t>(x1 - x0 + 1);
       for (std::int64_t gy = y0; gy <= y1; ++gy) {
-        for (std::int64_t gx = x0; gx <= x1; ++gx) {
-          const FrameCell v =
-              frame.at(static_cast<int>(gx - frame.origin.x), static_cast<int>(gy - frame.origin.y));
+        const FrameCell* row = frame.cells.data() +
+                               static_cast<std::size_t>(gy - frame.origin.y) * frame.width +
+                               static_cast<std::size_t>(x0 - frame.origin.x);
+        const std::size_t row_start =
+            static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(x0 - first.x);
+        for (std::size_t u = 0; u < w; ++u) {
+          // Most of a frame is unknown (outside the rays' fan): skipped eight cells per test.
+          while (u + 8 <= w) {
+            std::uint64_t eight = 0;
+            std::memcpy(&eight, row + u, sizeof eight);
+            if (eight != 0) break;
+            u += 8;
+          }
+          if (u >= w) break;
+          const FrameCell v = row[u];
           if (v == FrameCell::kUnknown) continue;
           (v == FrameCell::kHit ? stats.hit_cells : stats.free_cells)++;
-          if (tile == nullptr) tile = &cache.require({tx, ty});  // only tiles the frame observes are touched
-          const std::size_t i =
-              static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(gx - first.x);
-          if (options.respect_mask && tile->has_mask() && tile->fixed[i] != 0) {
+          if (tile == nullptr) {  // only tiles the frame observes are touched
+            tile = &cache.require({tx, ty});
+            occupancy = tile->occupancy.data();
+            if (options.respect_mask && tile->has_mask()) fixed = tile->fixed.data();
+          }
+          const std::size_t i = row_start + u;
+          if (fixed != nullptr && fixed[i] != 0) {
             ++stats.masked_cells;
             continue;
           }
-          const std::uint8_t updated = update_cell(tile->occupancy[i], v, options.delta);
-          if (updated != tile->occupancy[i]) {
-            tile->occupancy[i] = updated;
+          const std::uint8_t updated = update_cell(occupancy[i], v, options.delta);
+          if (updated != occupancy[i]) {
+            occupancy[i] = updated;
             ++stats.changed_cells;
             changed = true;
           }

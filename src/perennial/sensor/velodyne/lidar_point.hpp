@@ -24,6 +24,17 @@ struct LidarPoint {
   ReturnType return_type = ReturnType::kStrongest;
 };
 
+/// Where a sweep lies in the data packets it was assembled from (RevolutionAssembler::add calls, counted
+/// from 0): from firing sequence first_sequence of packet first_packet up to, not including, sequence
+/// end_sequence of packet end_packet (end_sequence 0: the sweep ends with packet end_packet - 1). Lets a
+/// reader decode one sweep again from its packets alone (Vlp16PcapIndex).
+struct PacketSpan {
+  std::size_t first_packet = 0;
+  std::uint32_t first_sequence = 0;
+  std::size_t end_packet = 0;
+  std::uint32_t end_sequence = 0;
+};
+
 struct LidarRevolution {
   std::size_t index = 0;           ///< 0-based count in the recording
   std::vector<LidarPoint> points;  ///< in firing order
@@ -38,6 +49,7 @@ struct LidarRevolution {
   std::size_t returns = 0;
   double first_return_time = 0.0;
   double last_return_time = 0.0;
+  PacketSpan packets;  ///< filled by RevolutionAssembler; zero for a revolution made by hand
 };
 
 }  // namespace perennial::sensor

@@ -3,6 +3,9 @@
 #include <fmt/format.h>
 #include <pcap/pcap.h>
 
+#include <array>
+#include <fstream>
+
 #include "perennial/core/error.hpp"
 
 #ifndef DLT_LINUX_SLL2
@@ -59,9 +62,18 @@ PcapUdpReader::PcapUdpReader(const std::filesystem::path& file) : file_(file) {
   ) {
     const char* name = pcap_datalink_val_to_name(link_type_);
     pcap_close(pcap);
-    throw InputError(fmt::format("{}: unsupported pcap link type {} ({})", file.string(), link_type_, name ? name : "?"));
+    throw InputError(
+        fmt::format("{}: unsupported pcap link type {} ({})", file.string(), link_type_, name ? name : "?"));
   }
   pcap_ = pcap;
+  // The magic numbers of a classic pcap (micro- or nanosecond stamps, either byte order): a 24-byte file
+  // header, then records of a 16-byte header and the captured bytes. pcapng blocks are laid out otherwise.
+  std::array<unsigned char, 4> m{};
+  std::ifstream magic(file, std::ios::binary);
+  if (magic.read(reinterpret_cast<char*>(m.data()), 4)) {
+    const std::uint32_t le = m[0] | (m[1] << 8) | (m[2] << 16) | (static_cast<std::uint32_t>(m[3]) << 24);
+    classic_ = le == 0xa1b2c3d4u || le == 0xd4c3b2a1u || le == 0xa1b23c4du || le == 0x4d3cb2a1u;
+  }
 }
 
 PcapUdpReader::~PcapUdpReader() {
@@ -76,9 +88,15 @@ std::optional<UdpDatagram> PcapUdpReader::next() {
     const int rc = pcap_next_ex(pcap, &header, &frame);
     if (rc == PCAP_ERROR_BREAK) return std::nullopt;  // end of file
     if (rc != 1)
-      throw InputError(fmt::format("{}: packet {}: cannot read pcap record ({})", file_.string(), records_ + 1, pcap_geterr(pcap)));
+      throw InputError(fmt::format("{}: packet {}: cannot read pcap record ({})", file_.string(),
+                                   records_ + 1, pcap_geterr(pcap)));
     ++records_;
     const std::size_t size = header->caplen;
+    const std::uint64_t frame_offset = next_record_ + 16;
+    next_record_ = frame_offset + size;
+    // libpcap cuts a record longer than the snap length to it and skips the rest: its length in the file
+    // is then unknown, and so are the offsets from here on.
+    if (size >= static_cast<std::size_t>(pcap_snapshot(pcap))) classic_ = false;
     const long ip_off = ipv4_offset(link_type_, frame, size);
     if (ip_off < 0 || size < static_cast<std::size_t>(ip_off) + 20) {
       ++non_udp_;
@@ -102,6 +120,7 @@ std::optional<UdpDatagram> PcapUdpReader::next() {
     d.src_port = be16(udp);
     d.dst_port = be16(udp + 2);
     d.payload = {udp + 8, captured};
+    if (classic_) d.payload_offset = frame_offset + (udp + 8 - frame);
     return d;
   }
 }

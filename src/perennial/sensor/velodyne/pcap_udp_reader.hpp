@@ -11,11 +11,15 @@
 namespace perennial::sensor {
 
 struct UdpDatagram {
-  std::size_t record = 0;        ///< 1-based record number in the file (the "packet number" of error messages)
-  double record_time_s = 0.0;    ///< pcap capture time, UNIX seconds
+  std::size_t record = 0;      ///< 1-based record number in the file (the "packet number" of error messages)
+  double record_time_s = 0.0;  ///< pcap capture time, UNIX seconds
   std::uint16_t src_port = 0;
   std::uint16_t dst_port = 0;
   std::span<const std::uint8_t> payload;  ///< valid until the next call to next(); only the captured bytes
+  /// Where the payload starts in the file [bytes] in a classic pcap (each record a 16-byte header and its
+  /// captured bytes), so it can be read again from there; kNoOffset in a pcapng file.
+  std::uint64_t payload_offset = kNoOffset;
+  static constexpr std::uint64_t kNoOffset = ~std::uint64_t{0};
 };
 
 class PcapUdpReader {
@@ -39,6 +43,8 @@ class PcapUdpReader {
   int link_type_ = 0;
   std::size_t records_ = 0;
   std::size_t non_udp_ = 0;
+  bool classic_ = false;            // a classic pcap: record offsets are known (UdpDatagram::payload_offset)
+  std::uint64_t next_record_ = 24;  // file offset of the next record's header (classic pcap)
   std::filesystem::path file_;
 };
 

@@ -30,9 +30,15 @@ void RevolutionAssembler::add(const std::vector<LidarPoint>& points,
       current_.points.insert(current_.points.end(), points.begin() + piece_begin,
                              points.begin() + sequences[s].first_point);
       piece_begin = sequences[s].first_point;
+      current_.packets.end_packet = packets_;
+      current_.packets.end_sequence = static_cast<std::uint32_t>(s);
       close(true, done);
     }
-    if (!has_sequence_) current_.start_time = sequences[s].time;
+    if (!has_sequence_) {
+      current_.start_time = sequences[s].time;
+      current_.packets.first_packet = packets_;
+      current_.packets.first_sequence = static_cast<std::uint32_t>(s);
+    }
     current_.end_time = sequences[s].time;
     if (const SequenceStart& q = sequences[s]; q.returns > 0) {
       if (current_.returns == 0) {
@@ -48,10 +54,15 @@ void RevolutionAssembler::add(const std::vector<LidarPoint>& points,
     previous_rel_ = rel;
   }
   current_.points.insert(current_.points.end(), points.begin() + piece_begin, points.end());
+  ++packets_;
 }
 
 void RevolutionAssembler::interrupt(std::vector<LidarRevolution>& done) {
-  if (has_sequence_) close(false, done);
+  if (has_sequence_) {
+    current_.packets.end_packet = packets_;  // the sweep ends with the last packet added
+    current_.packets.end_sequence = 0;
+    close(false, done);
+  }
   started_at_cut_ = false;
 }
 

@@ -31,6 +31,7 @@ class RevolutionAssembler {
   bool started_at_cut_ = false;  // current_ began at the cut angle
   double previous_rel_ = 0.0;    // azimuth past the cut of the previous sequence [rad]
   std::size_t next_index_ = 0;
+  std::size_t packets_ = 0;  // add() calls so far: the packet index of LidarRevolution::packets
 };
 
 }  // namespace perennial::sensor

@@ -219,13 +219,21 @@ void Vlp16Decoder::decode(std::span<const std::uint8_t> payload, double packet_t
     // One sine and cosine per group; each firing's azimuth is a small step from it (angle addition with a
     // series for the step: exact to 1e-13 for the sub-degree steps of one block and any laser correction
     // under 0.05 rad, else computed directly).
+    // (Computed at the group's first point only: a group without one -- the sky, or a reader that makes
+    // no points -- needs no trigonometry.)
     const double group_rad = azimuth * kCentiDegToRad;
-    const double cg = std::cos(group_rad), sg = std::sin(group_rad);
+    double cg = 0.0, sg = 0.0;
+    bool have_group_trig = false;
     const auto firing_azimuth = [&](double az_rad, const Laser& laser) {
       const double a = az_rad - laser.rot_rad;
       const double step = a - group_rad;
       Azimuth r{wrap_2pi(a), 0.0, 0.0};
       if (std::abs(step) < 0.05) {
+        if (!have_group_trig) {
+          cg = std::cos(group_rad);
+          sg = std::sin(group_rad);
+          have_group_trig = true;
+        }
         const double s2 = step * step;
         const double cd = 1.0 - s2 / 2.0 + s2 * s2 / 24.0 - s2 * s2 * s2 / 720.0;
         const double sd = step * (1.0 - s2 / 6.0 + s2 * s2 / 120.0 - s2 * s2 * s2 / 5040.0);

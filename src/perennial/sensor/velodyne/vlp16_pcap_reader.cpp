@@ -8,6 +8,18 @@
 #include "perennial/core/error.hpp"
 
 namespace perennial::sensor {
+namespace {
+
+// The decoder of a reader: without points, every laser's window is empty (no return becomes a point,
+// every return is still counted in the sweep's extent).
+Vlp16DecoderOptions reader_decoder(const Vlp16PcapOptions& options) {
+  Vlp16DecoderOptions d = options.decoder;
+  if (!options.make_points)
+    d.laser_windows = LaserRangeWindows{1, std::vector<LaserRangeWindow>(16, {1.0, 0.0})};
+  return d;
+}
+
+}  // namespace
 
 double vlp16_packet_time(std::uint32_t us_past_hour, double record_time_s) {
   const double hour = std::floor(record_time_s / 3600.0) * 3600.0;
@@ -21,7 +33,7 @@ Vlp16PcapReader::Vlp16PcapReader(const std::filesystem::path& file, const Vlp16P
     : file_(file),
       options_(options),
       udp_(file),
-      decoder_(options.decoder),
+      decoder_(reader_decoder(options)),
       assembler_(options.cut_angle_deg) {
   if (!(options.max_gap_s > 0.0)) throw OptionsError("Vlp16PcapOptions::max_gap_s must be positive");
   points_.reserve(800);
@@ -113,6 +125,7 @@ bool Vlp16PcapReader::read_packet() {
       }
     }
     previous_time_ = t;
+    if (options_.record_packets) packets_.push_back({d->payload_offset, d->record, t, us});
     points_.clear();
     sequences_.clear();
     decoder_.decode(d->payload, t, points_, &sequences_);

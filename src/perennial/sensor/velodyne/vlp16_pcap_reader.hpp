@@ -41,6 +41,19 @@ struct Vlp16PcapOptions {
   /// kSensor only: a warning is logged when the first packet's time is farther than this from its record
   /// time.
   double clock_warning_s = 1.0;
+  /// false: no points are made, only the sweeps' timing, returns and packet spans (an index of the file,
+  /// see Vlp16PcapIndex): every check, counter and warning is the same, the geometry is skipped.
+  bool make_points = true;
+  /// true: the reader keeps a Vlp16PacketRef of every decoded data packet (packets()).
+  bool record_packets = false;
+};
+
+/// A decoded data packet: where to read it again and the absolute time the reader gave it.
+struct Vlp16PacketRef {
+  std::uint64_t payload_offset = UdpDatagram::kNoOffset;  ///< in the file (classic pcap only)
+  std::size_t record = 0;                                 ///< 1-based pcap record number
+  double time = 0.0;                                      ///< of the packet's first firing [s]
+  std::uint32_t us_past_hour = 0;                         ///< the packet's own timestamp
 };
 
 struct Vlp16PcapStats {
@@ -74,6 +87,9 @@ class Vlp16PcapReader {
   /// and packet number on a cut record, a return-mode mismatch, or (strict) any skipped packet.
   std::optional<LidarRevolution> next();
   [[nodiscard]] const Vlp16PcapStats& stats() const { return stats_; }
+  /// The decoded data packets so far, in order (LidarRevolution::packets indexes them); empty unless
+  /// Vlp16PcapOptions::record_packets.
+  [[nodiscard]] const std::vector<Vlp16PacketRef>& packets() const { return packets_; }
 
  private:
   bool read_packet();  // false at end of file
@@ -88,6 +104,7 @@ class Vlp16PcapReader {
   std::vector<LidarPoint> points_;
   std::vector<SequenceStart> sequences_;
   std::vector<LidarRevolution> ready_;
+  std::vector<Vlp16PacketRef> packets_;
   std::size_t ready_next_ = 0;
   [[nodiscard]] double packet_time(std::uint32_t us_past_hour, double record_time_s);
 
