@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "perennial/core/error.hpp"
+
 namespace perennial::localization {
 namespace {
 
@@ -93,9 +95,51 @@ TEST(IntegrityMonitor, OneBadMatchAmongGoodOnesIsNotLost) {
   IntegrityMonitor m;
   for (int i = 0; i < 100; ++i) {
     MatchEvidence e = good();
-    if (i % 3 == 0) e.gate_refused = true;  // never lost_after in a row
+    if (i % 3 == 0) e.gate_refused = true;  // 2 of any 6: never lost_after (4) of lost_window (6)
     EXPECT_NE(m.assess(e).state, IntegrityState::kLost) << i;
   }
+}
+
+TEST(IntegrityMonitor, ScansThatDoNotOverlapAtTheMatchedMotionMeanLostEvenWhenTheMapAgrees) {
+  // A kidnapping along a row of look-alike structures: index and fixed share stay as usual, only the
+  // scans of consecutive matches, placed by the matches, stop overlapping.
+  IntegrityMonitor m;
+  for (int i = 0; i < 20; ++i) {
+    MatchEvidence e = good();
+    e.scan_overlap = 0.93 + 0.01 * (i % 4);
+    m.assess(e);
+  }
+  ASSERT_TRUE(m.baseline_overlap().has_value());
+  EXPECT_NEAR(*m.baseline_overlap(), 0.945, 0.011);
+  // Measured during the simulated kidnapping: 0.40, 0.38, 0.44, 0.58, 0.40 ...: one of them passes
+  // (0.58 > 0.5 * 0.945); it must not wipe the evidence of the others.
+  const double overlaps[] = {0.40, 0.38, 0.44, 0.58, 0.40};
+  IntegrityAssessment a;
+  for (double o : overlaps) {
+    MatchEvidence e = good();
+    e.scan_overlap = o;
+    a = m.assess(e);
+    EXPECT_EQ(a.suspicious, o < 0.5 * 0.945) << o;
+  }
+  EXPECT_EQ(a.state, IntegrityState::kLost);
+  EXPECT_NE(a.reason.find("scan overlap"), std::string::npos) << a.reason;
+  EXPECT_NE(a.reason.find("4 of the last 6"), std::string::npos) << a.reason;
+}
+
+TEST(IntegrityMonitor, OverlapWithoutABaselineOrAPreviousScanIsNotEvidence) {
+  IntegrityMonitor m;
+  for (int i = 0; i < 20; ++i) {
+    MatchEvidence e = good();
+    if (i > 3) e.scan_overlap = 0.05;  // no baseline yet: the first overlaps are all low
+    EXPECT_FALSE(m.assess(e).suspicious) << i;
+    if (i >= 3 + static_cast<int>(IntegrityOptions{}.baseline_min)) break;
+  }
+  IntegrityOptions bad;
+  bad.lost_window = 2;  // fewer than lost_after
+  EXPECT_THROW(IntegrityMonitor{bad}, OptionsError);
+  bad = {};
+  bad.overlap_drop_ratio = 1.5;
+  EXPECT_THROW(IntegrityMonitor{bad}, OptionsError);
 }
 
 }  // namespace

@@ -22,11 +22,13 @@ const char* to_string(IntegrityState state) {
 }
 
 void IntegrityOptions::validate() const {
-  if (lost_after < 1) throw OptionsError("integrity: lost_after must be >= 1");
+  if (lost_after < 1 || lost_window < lost_after)
+    throw OptionsError("integrity: need 1 <= lost_after <= lost_window");
   if (baseline_window < baseline_min || baseline_min < 1)
     throw OptionsError("integrity: need 1 <= baseline_min <= baseline_window");
   if (!(index_drop_ratio > 0.0 && index_drop_ratio < 1.0) ||
-      !(fixed_drop_ratio > 0.0 && fixed_drop_ratio < 1.0))
+      !(fixed_drop_ratio > 0.0 && fixed_drop_ratio < 1.0) ||
+      !(overlap_drop_ratio > 0.0 && overlap_drop_ratio < 1.0))
     throw OptionsError("integrity: drop ratios must be in (0, 1)");
   if (!(gps_gate_m > 0.0) || !(gps_gate_sigmas > 0.0)) throw OptionsError("integrity: GPS gate must be > 0");
 }
@@ -50,6 +52,9 @@ std::optional<double> IntegrityMonitor::baseline_index() const {
 std::optional<double> IntegrityMonitor::baseline_fixed_share() const {
   return median_of(fixed_history_, options_.baseline_min);
 }
+std::optional<double> IntegrityMonitor::baseline_overlap() const {
+  return median_of(overlap_history_, options_.baseline_min);
+}
 
 IntegrityAssessment IntegrityMonitor::assess(const MatchEvidence& e) {
   IntegrityAssessment a;
@@ -69,24 +74,33 @@ IntegrityAssessment IntegrityMonitor::assess(const MatchEvidence& e) {
       e.gps_distance_m &&
       *e.gps_distance_m > std::max(options_.gps_gate_m, options_.gps_gate_sigmas * e.gps_sigma_m);
 
+  const auto overlap_level = baseline_overlap();
+  const bool scans_disagree =
+      e.scan_overlap && overlap_level && *e.scan_overlap < options_.overlap_drop_ratio * *overlap_level;
+
   std::vector<std::string> why;
   if (gps_disagrees) why.push_back(fmt::format("GPS fix {:.1f} m from the estimate", *e.gps_distance_m));
   if (e.gate_refused) why.push_back("the filter's innovation gate refused the match");
   if (!e.above_threshold && mask_disagrees)
     why.push_back(fmt::format("index {:.2f} and fixed-structure share {:.3f} (usual {:.3f}) both dropped",
                               e.index, e.fixed_share, *fixed_level));
+  if (scans_disagree)
+    why.push_back(
+        fmt::format("scan overlap {:.2f} with the previous match (usual {:.2f}): the matches imply a "
+                    "motion the scans do not show",
+                    *e.scan_overlap, *overlap_level));
   a.suspicious = !why.empty();
   a.good = !a.suspicious && !map_disagrees;
 
-  if (a.suspicious) {
-    ++suspicious_run_;
-    a.reason = fmt::format("{} ({} suspicious match{} in a row)", fmt::join(why, "; "), suspicious_run_,
-                           suspicious_run_ == 1 ? "" : "es");
-  } else {
-    suspicious_run_ = 0;
-  }
+  recent_suspicious_.push_back(a.suspicious);
+  if (recent_suspicious_.size() > options_.lost_window) recent_suspicious_.pop_front();
+  suspicious_recent_ =
+      static_cast<std::size_t>(std::count(recent_suspicious_.begin(), recent_suspicious_.end(), true));
+  if (a.suspicious)
+    a.reason = fmt::format("{} ({} of the last {} matches suspicious)", fmt::join(why, "; "),
+                           suspicious_recent_, recent_suspicious_.size());
   if (state_ != IntegrityState::kLost) {
-    if (suspicious_run_ >= options_.lost_after) {
+    if (suspicious_recent_ >= options_.lost_after) {
       state_ = IntegrityState::kLost;
       lost_reason_ = a.reason;
     } else if (map_disagrees && !a.suspicious) {
@@ -105,13 +119,18 @@ IntegrityAssessment IntegrityMonitor::assess(const MatchEvidence& e) {
     fixed_history_.push_back(e.fixed_share);
     if (index_history_.size() > options_.baseline_window) index_history_.pop_front();
     if (fixed_history_.size() > options_.baseline_window) fixed_history_.pop_front();
+    if (e.scan_overlap) {
+      overlap_history_.push_back(*e.scan_overlap);
+      if (overlap_history_.size() > options_.baseline_window) overlap_history_.pop_front();
+    }
   }
   return a;
 }
 
 void IntegrityMonitor::recovered() {
   state_ = IntegrityState::kTracking;
-  suspicious_run_ = 0;
+  suspicious_recent_ = 0;
+  recent_suspicious_.clear();
   lost_reason_.clear();
 }
 

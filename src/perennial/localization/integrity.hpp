@@ -7,9 +7,14 @@
 //   - the fixed structures (mask cells: buildings, trunks, posts) do not move: at the right pose the share
 //     of the scan on them stays what it was, at a wrong pose it collapses;
 //   - the filter's innovation: matches that keep disagreeing with the prediction;
-//   - a GPS fix, when there is one, far from the estimate.
-// Several suspicious matches in a row declare the vehicle lost (with the reason); the localizer then stops
-// updating the map and searches wide until a match passes again.
+//   - a GPS fix, when there is one, far from the estimate;
+//   - the scans themselves (scan_consistency.hpp): two consecutive matches imply a motion, and placed by it
+//     the later scan must fall on the earlier one. A kidnapping along a row of the lot is invisible to the
+//     map (the rows look alike every ~20 m: after a 19.7 m kidnap the index at the stale pose is as high as
+//     before) but not to this: measured on a simulated day, the overlap is 0.62-0.97 (median 0.88) while
+//     tracking and 0.32-0.58 during the kidnapping.
+// Enough suspicious matches among the last few declare the vehicle lost (with the reason); the localizer
+// then stops updating the map and searches wide until a match passes again.
 #include <cstddef>
 #include <deque>
 #include <optional>
@@ -22,7 +27,11 @@ const char* to_string(IntegrityState state);
 
 struct IntegrityOptions {
   bool enabled = true;
-  std::size_t lost_after = 4;        ///< consecutive suspicious matches that declare the vehicle lost
+  /// Suspicious matches among the last lost_window that declare the vehicle lost. A window rather than a
+  /// strict run: during a kidnapping one match in a few can look fine by chance (measured: 7 of 8 scan
+  /// overlaps dropped, the 4th did not), and a single clean match must not reset the evidence.
+  std::size_t lost_after = 4;
+  std::size_t lost_window = 6;
   std::size_t baseline_window = 30;  ///< recent good matches whose median is the reference level
   std::size_t baseline_min = 8;      ///< good matches needed before the index/mask levels are used
   /// Index under this share of its recent median: the map no longer explains the scan (map out of date,
@@ -35,6 +44,10 @@ struct IntegrityOptions {
   /// A GPS fix farther than max(gps_gate_m, gps_gate_sigmas * its sigma) from the estimate is suspicious.
   double gps_gate_m = 1.0;
   double gps_gate_sigmas = 5.0;
+  /// Scan overlap (scan_consistency.hpp) under this share of its recent median: the two matches imply a
+  /// motion the scans do not show.
+  double overlap_drop_ratio = 0.5;
+  double overlap_max_gap_s = 2.0;  ///< matches farther apart in time are not compared
   void validate() const;
 };
 
@@ -46,6 +59,8 @@ struct MatchEvidence {
   double fixed_share = 0.0;              ///< share of the points on fixed-mask cells at the best pose
   std::optional<double> gps_distance_m;  ///< estimate to GPS fix distance, when a fix exists
   double gps_sigma_m = 0.0;
+  /// Share of the scan on the previous match's scan, both placed by their matches (absent: no recent one).
+  std::optional<double> scan_overlap;
 };
 
 struct IntegrityAssessment {
@@ -71,14 +86,16 @@ class IntegrityMonitor {
   [[nodiscard]] const std::string& lost_reason() const { return lost_reason_; }
   [[nodiscard]] std::optional<double> baseline_index() const;
   [[nodiscard]] std::optional<double> baseline_fixed_share() const;
+  [[nodiscard]] std::optional<double> baseline_overlap() const;
   [[nodiscard]] const IntegrityOptions& options() const { return options_; }
 
  private:
   IntegrityOptions options_;
   IntegrityState state_ = IntegrityState::kTracking;
-  std::size_t suspicious_run_ = 0;
+  std::size_t suspicious_recent_ = 0;
   std::string lost_reason_;
-  std::deque<double> index_history_, fixed_history_;
+  std::deque<double> index_history_, fixed_history_, overlap_history_;
+  std::deque<bool> recent_suspicious_;  ///< the last lost_window assessments
 };
 
 }  // namespace perennial::localization

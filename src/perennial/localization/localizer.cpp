@@ -36,7 +36,12 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
       filter_(options.filter),
       rng_(options.seed),
       last_match_stamp_(initial_stamp),
-      integrity_(options.integrity) {
+      integrity_(options.integrity),
+      previous_footprint_([&] {
+        ScanConsistencyOptions o;
+        o.max_range_m = options.max_point_range_m;
+        return o;
+      }()) {
   options_.validate();
   if (!(options_.submap_reuse_m >= 0.0)) throw OptionsError("submap_reuse_m must be >= 0");
   filter_.initialize(initial_pose, options_.initial_covariance);
@@ -185,6 +190,11 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
         matching::matching_index_reference(sub, v.points, m.pose, 1.0);
     e.fixed_share =
         static_cast<double>(on_mask.n_b) / static_cast<double>(std::max<std::size_t>(v.points.size(), 1));
+    // The scans of this match and the previous one, placed by the two matches, must overlap.
+    const Pose2 placed = m.accepted ? m.pose : predicted;
+    if (!previous_footprint_.empty() && stamp - previous_match_stamp_ <= options_.integrity.overlap_max_gap_s)
+      e.scan_overlap = previous_footprint_.overlap(v.points, previous_placed_.inverse().compose(placed));
+    remember_for_overlap(v, placed, stamp);
     if (hint) {
       e.gps_distance_m = std::hypot(predicted.x - hint->position.x, predicted.y - hint->position.y);
       e.gps_sigma_m = hint->sigma_m;
@@ -215,6 +225,12 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     distance_since_update_ = 0.0;
     out.map_updated = true;
   }
+}
+
+void Localizer::remember_for_overlap(const OccupancyVector& v, const Pose2& placed, double stamp) {
+  previous_footprint_.assign(v.points);
+  previous_placed_ = placed;
+  previous_match_stamp_ = stamp;
 }
 
 const map::SubMap& Localizer::sub_map_around(Vec2 center, double radius) {
@@ -287,6 +303,7 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   const Eigen::Matrix3d spacing = Eigen::Vector3d(s * s, s * s, 0.02 * 0.02).asDiagonal();
   filter_.initialize(res.best.pose, res.best.covariance + spacing);
   integrity_.recovered();
+  remember_for_overlap(v, res.best.pose, stamp);
   event.end_stamp = stamp;
   event.recovered = true;
   ++counters_.recoveries;

@@ -11,6 +11,7 @@
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/localization/localizer_options.hpp"
+#include "perennial/localization/scan_consistency.hpp"
 #include "perennial/map/sub_map.hpp"
 #include "perennial/map/tile_cache.hpp"
 
@@ -107,6 +108,8 @@ class Localizer {
   /// The sub-map holding the square of `radius` around `center`: the kept one when it holds it and the map
   /// has not changed since, else a new one, `submap_reuse_m` wider (LocalizerOptions::submap_reuse_m).
   const map::SubMap& sub_map_around(Vec2 center, double radius);
+  /// Keeps `v`, placed at `placed`, for the next match's scan overlap (integrity evidence).
+  void remember_for_overlap(const OccupancyVector& v, const Pose2& placed, double stamp);
 
   map::TileCache& cache_;
   map::SubMap sub_map_;         ///< kept between matches (sub_map_around)
@@ -125,6 +128,10 @@ class Localizer {
   StageTimes times_;
   std::size_t sub_maps_assembled_ = 0;
   IntegrityMonitor integrity_;
+  /// The previous match's scan and the pose it was placed at (scan_consistency.hpp).
+  ScanFootprint previous_footprint_;
+  Pose2 previous_placed_;
+  double previous_match_stamp_ = 0.0;
   double last_recovery_attempt_ = 0.0;
   std::vector<LostEvent> lost_events_;
 };

@@ -53,10 +53,9 @@ struct MapFrameOptions {
   /// map lands a few centimetres off. Measured (simulated day-1 map at the true poses): matched pose vs truth
   /// 3.9 cm mean without the guard, 2.8 cm with 2 (1.2 cm on a map of hits alone); day 2 localized on it,
   /// --update none: lateral std 5.3 -> 4.3 cm, longitudinal 6.3 -> 4.5 cm, accepted 295 -> 360 of 410;
-  /// day 9: lateral 3.8 -> 3.0 cm. Off by default for now: with it the map-only kidnapping test is no longer
-  /// detected (the better map explains a scan at the stale pose well enough), and the 23-day cases with map
-  /// update have not been run with it. 0 disables it.
-  int hit_guard_cells = 0;
+  /// day 9: lateral 3.8 -> 3.0 cm. Over the 23 simulated days (with the matcher's multi-start climb) the
+  /// longitudinal std of the masked cases fell 4.4 -> 3.4 cm (README, experiment). 0 disables it.
+  int hit_guard_cells = 2;
 };
 
 /// Builds the map frame of an occupancy vector seen from the car pose T_map_car. Rays free cells from where

@@ -18,6 +18,7 @@ namespace perennial::matching {
 void ScanMatcherOptions::validate() const {
   if (num_poses < 1) throw OptionsError("scan matcher: num_poses must be >= 1");
   if (climb_starts < 1) throw OptionsError("scan matcher: climb_starts must be >= 1");
+  if (!(climb_switch_margin >= 0.0)) throw OptionsError("scan matcher: climb_switch_margin must be >= 0");
   if (sample_points < 0) throw OptionsError("scan matcher: sample_points must be >= 0");
   if (!(yaw_step_rad > 0.0)) throw OptionsError("scan matcher: yaw_step_rad must be > 0");
   if (!(min_sigma_xy_m > 0.0) || max_sigma_xy_m < min_sigma_xy_m)
@@ -149,8 +150,7 @@ ScanMatch ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& 
     if (std::all_of(starts.begin(), starts.end(), [&](const LatticeKey& s0) { return apart(s0, k); }))
       starts.push_back(k);
   }
-  LatticeKey best = starts.front();
-  double best_index = -1.0;
+  std::vector<std::pair<LatticeKey, double>> peaks;  // where each start's climb ends, with its index
   for (const LatticeKey& start_key : starts) {
     LatticeKey at = start_key;
     double at_index = scorer.score(at).index;
@@ -173,11 +173,26 @@ ScanMatch ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& 
       at_index = next_index;
     }
     result.climb_steps += steps;
-    if (at_index > best_index) {
-      best_index = at_index;
-      best = at;
-    }
+    peaks.push_back({at, at_index});
   }
+  // The peak nearest the prediction is the answer unless a farther one beats it by climb_switch_margin (each
+  // switch beating the current answer so): on a changed lot, peaks a few decimetres apart score within a few
+  // per cent of each other, and jumping between them is noise the filter then follows.
+  const auto distance2 = [&](const LatticeKey& k) {
+    const double dx = static_cast<double>(k.x) * res - predicted.x,
+                 dy = static_cast<double>(k.y) * res - predicted.y;
+    return dx * dx + dy * dy;
+  };
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < peaks.size(); ++i)
+    if (distance2(peaks[i].first) < distance2(peaks[nearest].first)) nearest = i;
+  LatticeKey best = peaks[nearest].first;
+  double best_index = peaks[nearest].second;
+  for (const auto& [key, value] : peaks)
+    if (value > best_index * (1.0 + o.climb_switch_margin)) {
+      best_index = value;
+      best = key;
+    }
 
   // 3. Below the cell size: Gauss-Newton on the bilinearly interpolated map, from the lattice maximum.
   const Pose2 lattice_pose{static_cast<double>(best.x) * res, static_cast<double>(best.y) * res,

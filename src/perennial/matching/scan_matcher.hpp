@@ -24,10 +24,16 @@ struct ScanMatcherOptions {
   double max_sigma_yaw_rad = 0.10;   ///< ceiling [rad] (5.7 deg)
   double yaw_step_rad = 0.0025;      ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
   int max_climb_steps = 30;          ///< hill climbing on the lattice after sampling
-  /// Climbs from the best samples lying apart (>3 cells or 10 yaw steps). 3 fixes a wrong match measured
-  /// on a simulated scan (a rival peak 0.75 m away) but, like the map guard band, hides the map-only
-  /// kidnapping from the integrity monitor (tests/localization/kidnapping_test.cpp): 1 until that is solved.
-  int climb_starts = 1;
+  /// Climbs from the best samples lying apart (>3 cells or 10 yaw steps): one start alone can sit on the
+  /// slope of a lesser peak (measured on a simulated scan: from a 0.18 m offset the best sample climbed to a
+  /// peak 0.82 m away scoring 0.907 while the true one, 0.20 m from the prediction, scored 0.927).
+  /// 1: the best sample only.
+  int climb_starts = 3;
+  /// Of the climbed peaks the one nearest the prediction is the answer unless another beats its index by
+  /// this share. 0 (the highest peak wins) made a recovered localizer on a changed day jump between peaks
+  /// 0.4 m apart scoring within 1-19 % of each other (0.6 m error for 9 s after a kidnapping, GPS recovery).
+  /// Over 23 simulated days, with hit_guard_cells = 2 and 0.05: see README (experiment).
+  double climb_switch_margin = 0.05;
   /// The random samples are scored on an even subset of at most this many of the scan's points (every
   /// k-th in firing order, so every laser and azimuth keeps its share); the climb from the best of them,
   /// the reported index (eq. 1) and the refinement use all the points. 0: the samples on all points too.
