@@ -130,10 +130,10 @@ struct MapBuilderOptions {
   /// map at guard 0 marks; out/h-mapping4/run_guard.sh): guard 0: strict 69.4 / 76.6 %, within one cell
   /// 93.2 / 92.8 %, false-occupied 5.84 / 4.26 %; 1: 78.6 / 79.3, 94.0 / 93.9, 5.32 / 3.67; 2: 85.3 /
   /// 82.5, 94.4 / 94.8, 5.37 / 3.49; 3: 88.0 / 85.6, 94.5 / 95.1, 5.59 / 3.65; 4: 89.4 / 86.8, 94.7 /
-  /// 95.3, 5.62 / 3.65. Best for a map's recall: 3 (past it the gain is small and every ring more keeps a
-  /// scan from clearing cells nearer its hits). The default stays map_frame's (0): with 3 in the truth-pose
-  /// maps of the tests, the map-only kidnapping is no longer detected (Kidnapping.IsDetectedFromTheMapAlone)
-  /// and a simulated scan lands on a second optimum 1.03 m off (SimulatedScanMatch); see the report.
+  /// 95.3, 5.62 / 3.65. Past 2 the gain is small (every ring more keeps a scan from clearing cells nearer
+  /// its hits): the default is map_frame's (2), the same as the localizer's map update, whose 23-day
+  /// experiment was measured with it. (The kidnapping that a guarded map hid from the integrity monitor is
+  /// now caught by the scan overlap, localization/scan_consistency.hpp.)
   map::MapFrameOptions frame;
   std::uint64_t seed = 1;
   void validate() const;  ///< throws OptionsError
