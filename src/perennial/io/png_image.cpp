@@ -38,9 +38,9 @@ std::vector<unsigned char> encode(const void* pixels, int width, int height, png
   image.width = static_cast<png_uint_32>(width);
   image.height = static_cast<png_uint_32>(height);
   image.format = format;
-  png_alloc_size_t size = 0;
-  if (png_image_write_to_memory(&image, nullptr, &size, 0, pixels, 0, nullptr) == 0)
-    throw std::runtime_error(fmt::format("PNG encoding failed: {}", image.message));
+  // One pass into a buffer of libpng's bound for the worst case (asking for the size first compresses the
+  // image twice: a tenth of a drive's CPU went to encoding evicted tiles).
+  png_alloc_size_t size = PNG_IMAGE_PNG_SIZE_MAX(image);
   std::vector<unsigned char> bytes(size);
   if (png_image_write_to_memory(&image, bytes.data(), &size, 0, pixels, 0, nullptr) == 0)
     throw std::runtime_error(fmt::format("PNG encoding failed: {}", image.message));

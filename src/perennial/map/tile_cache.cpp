@@ -61,7 +61,7 @@ void TileCache::mark_dirty(TileKey key) {
 
 void TileCache::evict(std::unordered_map<TileKey, Entry, TileKeyHash>::iterator it, bool forced) {
   if (it->second.dirty && options_.write_back) {
-    store_.save(it->second.tile);  // throws before erasing: a tile that cannot be written is kept
+    store_.save_occupancy(it->second.tile);  // throws before erasing: a tile that cannot be written is kept
     ++stats_.write_backs;
   }
   entries_.erase(it);
@@ -90,7 +90,7 @@ void TileCache::flush() {
   if (!options_.write_back) return;
   for (auto& [key, entry] : entries_) {
     if (!entry.dirty) continue;
-    store_.save(entry.tile);
+    store_.save_occupancy(entry.tile);
     entry.dirty = false;
     ++stats_.write_backs;
   }

@@ -2,7 +2,8 @@
 // The tiles around the car, paged in from the tile store (paper section V): the tiles covering the
 // scan's disc are loaded at every scan and kept at least `keep_scans` scans after their last use; memory
 // is bounded by `max_tiles` (least recently used first); modified tiles are written back on eviction and
-// on flush. Tiles that do not exist on disk read as unknown and are created on their first write.
+// on flush (the occupancy layer only: a drive never changes the mask). Tiles that do not exist on disk read
+// as unknown and are created on their first write.
 #include <cstdint>
 #include <unordered_map>
 #include <vector>

@@ -96,12 +96,16 @@ std::optional<Tile> TileStore::load(TileKey key) const {
 }
 
 void TileStore::save(const Tile& tile) const {
+  save_occupancy(tile);
+  if (tile.has_mask()) save_mask(tile);
+}
+
+void TileStore::save_occupancy(const Tile& tile) const {
   const int side = grid_.cells_per_side();
   if (tile.side != side || tile.occupancy.size() != static_cast<std::size_t>(side) * side)
     throw std::logic_error(fmt::format("tile ({}, {}) has {} cells per side, the map {}", tile.key.x, tile.key.y,
                                        tile.side, side));
   io::write_gray_png(occupancy_path(tile.key), to_image(tile.occupancy, side, encode_occupancy));
-  if (tile.has_mask()) save_mask(tile);
 }
 
 void TileStore::save_mask(const Tile& tile) const {

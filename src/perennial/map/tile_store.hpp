@@ -27,6 +27,8 @@ class TileStore {
   [[nodiscard]] std::optional<Tile> load(TileKey key) const;
   /// Writes the occupancy layer and, if the tile has one, the mask layer (each atomically).
   void save(const Tile& tile) const;
+  /// Writes only the occupancy layer (the tile cache: a drive changes occupancy, never the mask).
+  void save_occupancy(const Tile& tile) const;
   /// Writes only the mask layer (e.g. rasterised from GeoJSON), leaving the occupancy file as it is.
   void save_mask(const Tile& tile) const;
 
