@@ -5,7 +5,9 @@
 #include <Eigen/LU>
 
 #include "../map/test_map_dir.hpp"
+#include "perennial/core/error.hpp"
 #include "perennial/map/map_frame.hpp"
+#include "perennial/map/tile.hpp"
 #include "synthetic_scene.hpp"
 
 namespace perennial::matching {
@@ -73,6 +75,50 @@ TEST(ScanMatcher, RejectsUnderTheThreshold) {
   const ScanMatch r = ScanMatcher().match(sub, scan, truth, Eigen::Matrix3d::Identity() * 0.01, rng);
   EXPECT_FALSE(r.accepted) << "index " << r.index;
   EXPECT_LT(r.index, ScanMatcherOptions{}.acceptance_threshold);
+}
+
+/// Two peaks: the scan's pattern drawn at the true pose with 3 % of its cells missing, and drawn whole 0.6 m
+/// east. Occupied cells are grown by 2 cells so that each peak has a basin the climb can find.
+map::SubMap two_peak_map(const std::vector<Point2f>& points) {
+  const map::TileGrid grid;  // 30 m tiles, 0.1 m cells
+  map::SubMap sub(grid, {-150, -150}, 300, 300);
+  std::fill(sub.mutable_cells().begin(), sub.mutable_cells().end(), map::kFreeValue);
+  const auto draw = [&](double dx, std::size_t skip_every) {
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (skip_every > 0 && i % skip_every == 0) continue;
+      const auto cx = static_cast<std::int64_t>(std::floor((points[i].x + dx) * 10.0)) + 150;
+      const auto cy = static_cast<std::int64_t>(std::floor(points[i].y * 10.0)) + 150;
+      for (std::int64_t v = cy - 2; v <= cy + 2; ++v)
+        for (std::int64_t u = cx - 2; u <= cx + 2; ++u)
+          if (sub.contains(u, v)) sub.set(u, v, map::kOccupiedValue, false);
+    }
+  };
+  draw(0.0, 33);  // the true place, 3 % of the pattern missing (a car gone since the map was made)
+  draw(0.6, 0);   // a look-alike 0.6 m east, whole
+  return sub;
+}
+
+TEST(ScanMatcher, ThePeakNearestThePredictionWinsUnlessAFartherOneIsClearlyHigher) {
+  std::mt19937_64 rng(8);
+  std::uniform_real_distribution<double> u(-9.0, 9.0);
+  OccupancyVector scan;
+  for (int i = 0; i < 60; ++i)
+    scan.points.push_back({static_cast<float>(u(rng)), static_cast<float>(u(rng))});
+  const map::SubMap sub = two_peak_map(scan.points);
+  const Pose2 predicted{0.05, -0.03, 0.0};
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  P.diagonal() << 0.15 * 0.15, 0.15 * 0.15, 0.002 * 0.002;
+  ScanMatcherOptions o;
+  o.refiner.max_iterations = 0;  // the lattice peak itself
+  o.climb_switch_margin = 0.05;  // the default: a 3 % higher peak 0.6 m away does not win
+  const ScanMatch near = ScanMatcher(o).match(sub, scan, predicted, P, rng);
+  EXPECT_LT(std::abs(near.pose.x), 0.15) << "x " << near.pose.x << " index " << near.index;
+  o.climb_switch_margin = 0.0;  // the highest climbed peak wins (the localizer's first match of a drive)
+  const ScanMatch high = ScanMatcher(o).match(sub, scan, predicted, P, rng);
+  EXPECT_NEAR(high.pose.x, 0.6, 0.15) << "index " << high.index << " vs " << near.index;
+  EXPECT_GT(high.index, near.index);
+  o.climb_switch_margin = -0.1;
+  EXPECT_THROW(ScanMatcher{o}, OptionsError);
 }
 
 }  // namespace

@@ -33,6 +33,11 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
     : cache_(cache),
       options_(options),
       matcher_(matcher_options(options)),
+      first_matcher_([&] {
+        matching::ScanMatcherOptions m = matcher_options(options);
+        m.climb_switch_margin = 0.0;
+        return m;
+      }()),
       filter_(options.filter),
       rng_(options.seed),
       last_match_stamp_(initial_stamp),
@@ -145,7 +150,8 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
   const auto t1 = Clock::now();
   const map::SubMap& sub = sub_map_around({predicted.x, predicted.y}, radius);
   const auto t2 = Clock::now();
-  const matching::ScanMatch m = matcher_.match(sub, v, predicted, filter_.pose_covariance(), rng_);
+  const matching::ScanMatch m = (counters_.matches == 0 ? first_matcher_ : matcher_)
+                                    .match(sub, v, predicted, filter_.pose_covariance(), rng_);
   times_.sub_map += std::chrono::duration<double>(t2 - t1).count();
   times_.matching += seconds_since(t2);
   out.index = m.index;

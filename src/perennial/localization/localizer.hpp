@@ -116,6 +116,9 @@ class Localizer {
   bool sub_map_valid_ = false;  ///< false after a map update or a recovery
   LocalizerOptions options_;
   matching::ScanMatcher matcher_;
+  /// The drive's first match: no estimate yet to stay near, so the highest climbed peak wins
+  /// (ScanMatcherOptions::climb_switch_margin = 0).
+  matching::ScanMatcher first_matcher_;
   filter::PoseFilter filter_;
   std::mt19937_64 rng_;
   double last_match_stamp_;
