@@ -103,6 +103,10 @@ ScanOutcome Localizer::process_without_points(double stamp) {
   ScanOutcome out;
   out.stamp = stamp;
   ++counters_.scans;
+  return finish_scan(out);
+}
+
+ScanOutcome Localizer::finish_scan(ScanOutcome& out) {
   out.estimate = filter_.pose();
   out.covariance = filter_.pose_covariance();
   out.state = integrity_.state();
@@ -136,11 +140,7 @@ ScanOutcome Localizer::process(const OccupancyVector& scan, const std::optional<
       track(v, hint, out);
     }
   }
-  out.estimate = filter_.pose();
-  out.covariance = filter_.pose_covariance();
-  out.state = integrity_.state();
-  cache_.end_scan();
-  return out;
+  return finish_scan(out);
 }
 
 void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out) {

@@ -102,6 +102,8 @@ class Localizer {
 
  private:
   OccupancyVector thinned(const OccupancyVector& scan);
+  /// The end of every scan, matched or not: the filter's pose and state into `out`, the cache's scan count.
+  ScanOutcome finish_scan(ScanOutcome& out);
   /// One wide-search attempt of a lost localizer; true when it found the vehicle.
   bool try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp);
   void track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out);

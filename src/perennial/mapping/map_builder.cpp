@@ -40,6 +40,12 @@ void MapBuilderOptions::validate() const {
 }
 
 namespace {
+void insert_in_time_order(std::vector<ChainFix>& fixes, const ChainFix& fix) {
+  fixes.insert(std::upper_bound(fixes.begin(), fixes.end(), fix,
+                                [](const ChainFix& a, const ChainFix& b) { return a.stamp < b.stamp; }),
+               fix);
+}
+
 ScanToScanOptions loop_options(const MapBuilderOptions& o) {
   ScanToScanOptions s = o.scan_to_scan;
   s.icp_prior_sigma_xy_m = o.loop_icp_prior_sigma_xy_m;
@@ -153,10 +159,7 @@ void MapBuilder::add_fix(const ChainFix& fix) {
   if (fix.stamp < last_gps_fix_stamp_)
     throw InputError("map builder: GPS fixes must be handed in time order");
   last_gps_fix_stamp_ = fix.stamp;
-  // After the loop-closure fixes (close_loop) that may already stand at later stamps.
-  fixes_.insert(std::upper_bound(fixes_.begin(), fixes_.end(), fix,
-                                 [](const ChainFix& a, const ChainFix& b) { return a.stamp < b.stamp; }),
-                fix);
+  insert_in_time_order(fixes_, fix);  // loop-closure fixes (close_loop) may already stand at later stamps
 }
 
 void MapBuilder::close_elastic(bool last) {
@@ -230,10 +233,7 @@ void MapBuilder::close_loop(const Frame& f) {
   if (std::hypot(m.T_prev_cur.x - predicted.x, m.T_prev_cur.y - predicted.y) > options_.loop_gate_m) return;
   const Vec2 antenna = best->pose.compose(m.T_prev_cur).apply(options_.lever_arm_car);
   const ChainFix fix{t, antenna, options_.loop_sigma_m * options_.loop_sigma_m};
-  // fixes_ holds the day's GPS fixes ahead of the scans: keep it in time order.
-  fixes_.insert(std::upper_bound(fixes_.begin(), fixes_.end(), fix,
-                                 [](const ChainFix& a, const ChainFix& b) { return a.stamp < b.stamp; }),
-                fix);
+  insert_in_time_order(fixes_, fix);  // fixes_ holds the day's GPS fixes ahead of the scans
   ++report_.loop_closures;
 }
 

@@ -35,7 +35,7 @@ Vlp16PcapIndex::Vlp16PcapIndex(const std::filesystem::path& file, const Vlp16Pca
   if (!packets_.empty()) sample.push_back(packets_.size() - 1);
   std::vector<std::uint8_t> buffer;
   for (const std::size_t i : sample)
-    if (fd_ >= 0 && !(read_packets(i, i + 1, buffer) && same_packet(buffer, i, i))) {
+    if (fd_ >= 0 && !(read_packets(i, i + 1, buffer) && same_packet(payload_in(buffer, i, i), i))) {
       ::close(fd_);
       fd_ = -1;
     }
@@ -72,10 +72,12 @@ bool Vlp16PcapIndex::read_packets(std::size_t first, std::size_t end,
   return true;
 }
 
-bool Vlp16PcapIndex::same_packet(const std::vector<std::uint8_t>& buffer, std::size_t first,
-                                 std::size_t i) const {
-  const std::span<const std::uint8_t> payload(
-      buffer.data() + (packets_[i].payload_offset - packets_[first].payload_offset), vlp16::kPacketSize);
+std::span<const std::uint8_t> Vlp16PcapIndex::payload_in(const std::vector<std::uint8_t>& buffer,
+                                                         std::size_t first, std::size_t i) const {
+  return {buffer.data() + (packets_[i].payload_offset - packets_[first].payload_offset), vlp16::kPacketSize};
+}
+
+bool Vlp16PcapIndex::same_packet(std::span<const std::uint8_t> payload, std::size_t i) const {
   return decoder_.check(payload) == PacketStatus::kOk &&
          Vlp16Decoder::packet_us_past_hour(payload) == packets_[i].us_past_hour;
 }
@@ -100,11 +102,10 @@ LidarRevolution Vlp16PcapIndex::revolution(std::size_t k) const {
     const std::uint32_t to =
         i == span.end_packet ? span.end_sequence : std::numeric_limits<std::uint32_t>::max();
     const Vlp16PacketRef& p = packets_[i];
-    if (!same_packet(buffer, span.first_packet, i))
+    const std::span<const std::uint8_t> payload = payload_in(buffer, span.first_packet, i);
+    if (!same_packet(payload, i))
       throw InputError(fmt::format("{}: packet {}: not the packet read before (the file changed?)",
                                    file_.string(), p.record));
-    const std::span<const std::uint8_t> payload(
-        buffer.data() + (p.payload_offset - packets_[span.first_packet].payload_offset), vlp16::kPacketSize);
     points.clear();
     sequences.clear();
     decoder_.decode(payload, p.time, points, &sequences);

@@ -5,6 +5,7 @@
 // driven or 0.5 s), so most revolutions are never decoded into points.
 #include <cstddef>
 #include <filesystem>
+#include <span>
 #include <vector>
 
 #include "perennial/sensor/velodyne/lidar_point.hpp"
@@ -49,8 +50,11 @@ class Vlp16PcapIndex {
   int fd_ = -1;                          // the file, read with pread (-1: not on demand)
   /// Reads packets [first, end) in one pread into `buffer`; false when the file is shorter now.
   bool read_packets(std::size_t first, std::size_t end, std::vector<std::uint8_t>& buffer) const;
-  [[nodiscard]] bool same_packet(const std::vector<std::uint8_t>& buffer, std::size_t first,
-                                 std::size_t i) const;
+  /// Packet i in `buffer`, which holds the packets from `first` on (read_packets).
+  [[nodiscard]] std::span<const std::uint8_t> payload_in(const std::vector<std::uint8_t>& buffer,
+                                                         std::size_t first, std::size_t i) const;
+  /// The payload passes the decoder's checks and carries packet i's timestamp.
+  [[nodiscard]] bool same_packet(std::span<const std::uint8_t> payload, std::size_t i) const;
 };
 
 }  // namespace perennial::sensor
