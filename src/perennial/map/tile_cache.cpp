@@ -78,7 +78,8 @@ void TileCache::end_scan() {
   while (entries_.size() > options_.max_tiles) {
     auto oldest = entries_.end();
     for (auto it = entries_.begin(); it != entries_.end(); ++it)
-      if (it->second.last_used < scan_ && (oldest == entries_.end() || it->second.last_used < oldest->second.last_used))
+      if (it->second.last_used < scan_ &&
+          (oldest == entries_.end() || it->second.last_used < oldest->second.last_used))
         oldest = it;
     if (oldest == entries_.end()) break;  // everything was used in this scan: the bound yields to correctness
     evict(oldest, true);

@@ -19,9 +19,9 @@ struct TileCacheOptions {
 };
 
 struct TileCacheStats {
-  std::uint64_t loads = 0;        ///< tiles read from disk
-  std::uint64_t hits = 0;         ///< requests served from memory
-  std::uint64_t absent = 0;       ///< requests for tiles that do not exist on disk (unknown)
+  std::uint64_t loads = 0;   ///< tiles read from disk
+  std::uint64_t hits = 0;    ///< requests served from memory
+  std::uint64_t absent = 0;  ///< requests for tiles that do not exist on disk (unknown)
   std::uint64_t evictions = 0;
   std::uint64_t forced_evictions = 0;  ///< evicted before keep_scans because of max_tiles
   std::uint64_t write_backs = 0;

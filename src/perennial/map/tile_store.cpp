@@ -46,7 +46,9 @@ TileStore TileStore::open(const fs::path& dir) {
 fs::path TileStore::occupancy_path(TileKey k) const {
   return dir_ / "tiles" / fmt::format("tile_{}_{}.png", k.x, k.y);
 }
-fs::path TileStore::mask_path(TileKey k) const { return dir_ / "mask" / fmt::format("mask_{}_{}.png", k.x, k.y); }
+fs::path TileStore::mask_path(TileKey k) const {
+  return dir_ / "mask" / fmt::format("mask_{}_{}.png", k.x, k.y);
+}
 
 namespace {
 
@@ -54,23 +56,26 @@ namespace {
 std::vector<std::uint8_t> read_layer(const fs::path& path, int side, std::uint8_t (*decode)(std::uint8_t)) {
   const io::GrayImage img = io::read_gray_png(path);
   if (img.width != side || img.height != side)
-    throw InputError(fmt::format("{}: tile is {}x{} pixels, the map's tiles are {}x{}", path.string(), img.width,
-                                 img.height, side, side));
+    throw InputError(fmt::format("{}: tile is {}x{} pixels, the map's tiles are {}x{}", path.string(),
+                                 img.width, img.height, side, side));
   std::vector<std::uint8_t> layer(static_cast<std::size_t>(side) * side);
   for (int row = 0; row < side; ++row) {
     const int y = side - 1 - row;
     for (int x = 0; x < side; ++x)
-      layer[static_cast<std::size_t>(y) * side + x] = decode(img.pixels[static_cast<std::size_t>(row) * side + x]);
+      layer[static_cast<std::size_t>(y) * side + x] =
+          decode(img.pixels[static_cast<std::size_t>(row) * side + x]);
   }
   return layer;
 }
 
-io::GrayImage to_image(const std::vector<std::uint8_t>& layer, int side, std::uint8_t (*encode)(std::uint8_t)) {
+io::GrayImage to_image(const std::vector<std::uint8_t>& layer, int side,
+                       std::uint8_t (*encode)(std::uint8_t)) {
   io::GrayImage img{side, side, std::vector<std::uint8_t>(layer.size())};
   for (int row = 0; row < side; ++row) {
     const int y = side - 1 - row;
     for (int x = 0; x < side; ++x)
-      img.pixels[static_cast<std::size_t>(row) * side + x] = encode(layer[static_cast<std::size_t>(y) * side + x]);
+      img.pixels[static_cast<std::size_t>(row) * side + x] =
+          encode(layer[static_cast<std::size_t>(y) * side + x]);
   }
   return img;
 }
@@ -103,8 +108,8 @@ void TileStore::save(const Tile& tile) const {
 void TileStore::save_occupancy(const Tile& tile) const {
   const int side = grid_.cells_per_side();
   if (tile.side != side || tile.occupancy.size() != static_cast<std::size_t>(side) * side)
-    throw std::logic_error(fmt::format("tile ({}, {}) has {} cells per side, the map {}", tile.key.x, tile.key.y,
-                                       tile.side, side));
+    throw std::logic_error(fmt::format("tile ({}, {}) has {} cells per side, the map {}", tile.key.x,
+                                       tile.key.y, tile.side, side));
   io::write_gray_png(occupancy_path(tile.key), to_image(tile.occupancy, side, encode_occupancy));
 }
 
