@@ -158,8 +158,8 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_flag("!--no-motion-compensation", o.occupancy.motion_compensation,
                 "Take every point as seen at the sweep's reference instant (diagnosis)");
   cmd->add_option("--icp-prior-sigma-xy", args->icp_prior_xy,
-                  "Odometry prior of the point-to-line refinement: sigma over a step [m] (default 0.005; "
-                  "0.2 for CARMEN logs)");
+                  "Odometry prior of the point-to-line refinement: sigma over a step [m] (default 0.0001 "
+                  "+ 0.0003 per metre; 0.2 for CARMEN logs)");
   cmd->add_option("--icp-prior-sigma-yaw", args->icp_prior_yaw,
                   "... and of the heading [rad] (default 0.001; 0.05 for CARMEN logs)");
   cmd->add_option("--local-map-keyframes", args->local_map_keyframes,
@@ -170,8 +170,8 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--local-map-key-yaw", o.builder.local_map_key_yaw_rad, "... or this much turn [rad]")
       ->capture_default_str();
-  cmd->add_flag("--chain-scale", o.builder.smoother.estimate_scale,
-                "Elastic chain: estimate a scale of the links' translations per window");
+  cmd->add_flag("!--no-chain-scale", o.builder.smoother.estimate_scale,
+                "Elastic chain: do not estimate a scale of the links' translations per window");
   cmd->add_option("--link-sigma-per-m", o.builder.link_sigma_xy_per_m,
                   "Elastic chain: position sigma of a matched link per metre [m/m]")
       ->capture_default_str();

@@ -55,12 +55,22 @@ Drive make_drive(int scans, std::uint64_t seed) {
   return d;
 }
 
+/// The matcher's odometry prior for the synthetic drive's poor odometry (1 % scale, 2 mrad a step). The
+/// defaults are for the car's wheel odometry (0.03 % once the filter scaled it): with them the chain would
+/// follow this odometry's 1 % instead of the scans, unless the elastic chain's scale takes it out.
+MapBuilderOptions poor_odometry_options() {
+  MapBuilderOptions o;
+  o.scan_to_scan.icp_prior_sigma_xy_m = 0.005;
+  o.scan_to_scan.icp_prior_sigma_xy_per_m = 0.01;
+  return o;
+}
+
 TEST(MappingTest, ChainAndRelaxationRecoverTheTruePoses) {
   const Drive d = make_drive(160, 11);
   testing::TempDir dir("mapping");
   map::TileStore store = map::TileStore::create(dir.path / "map", map::MapMetadata{});
   map::TileCache cache(store);
-  MapBuilderOptions rigid;
+  MapBuilderOptions rigid = poor_odometry_options();
   rigid.geopositioning = Geopositioning::kRigidBuffers;  // the paper's rigid buffers on the filter path
   MapBuilder builder(&cache, rigid);
   for (const ScanInput& in : d.inputs) builder.add(in);
@@ -215,7 +225,7 @@ TEST(MappingTest, ScanToLocalMapChainFollowsTheTruth) {
   // keyframes: a wrong transform between the keyframes, the sub-map and the link would show as a
   // chain far from the truth.
   const Drive d = make_drive(160, 11);
-  MapBuilderOptions o;
+  MapBuilderOptions o = poor_odometry_options();
   o.project = false;
   o.source = PoseSource::kMatchedOnly;
   o.local_map_keyframes = 10;

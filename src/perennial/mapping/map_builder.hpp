@@ -82,13 +82,20 @@ struct MapBuilderOptions {
   /// kElasticChain: frames stay movable this many frames after they arrive (fixed lag, so that each is
   /// placed with the fixes of the next seconds too); older frames are projected and then held fixed.
   std::size_t elastic_lag_frames = 300;
-  /// kElasticChain: precision of a matched link (sigma = a + b * distance (+ c * turn)); measured on
-  /// simulated day 1 against the truth: per 0.46 m step 2.8 mm along, 0.9 mm across, 0.06 mrad.
-  double link_sigma_xy_m = 0.001;
-  double link_sigma_xy_per_m = 0.004;
-  double link_sigma_yaw_rad = 2e-5;
-  double link_sigma_yaw_per_m = 1e-4;
-  double link_sigma_yaw_per_rad = 0.01;
+  /// kElasticChain: precision of a link (sigma = a + b * distance (+ c * turn)). Measured on simulated
+  /// day 1 against the truth, the chain (odometry translation, matched heading; scan_to_scan.hpp) is off
+  /// per 0.37 m step by 0.31 mm along, 0.16 across, 0.06 mrad; over 36 m by 8 mm along, 9 across,
+  /// 0.47 mrad (the errors partly correlated, so the sigmas are a little looser than a random walk).
+  /// The turn term matters most: with 0.01 per radian the chain bent in every turn toward the RTK-float
+  /// fixes (sigma 0.15 m) at both ends of the drive (frames there 4.6 cm off); with 0.0005, 1.3 cm.
+  /// Frame error, simulated days 1 / 2 / 3 / 5 / 8 (loops on, chain scale on): 2.50 / 2.56 / 3.58 /
+  /// 3.62 / 2.81 cm with the old links (match translation, 1 mm + 4 mm/m, 2e-5 + 1e-4/m + 0.01/rad),
+  /// 1.41 / 1.36 / 2.05 / 2.41 / 1.63 cm with these (and the odometry prior of 1e-5 m).
+  double link_sigma_xy_m = 3e-4;
+  double link_sigma_xy_per_m = 1e-3;
+  double link_sigma_yaw_rad = 1e-5;
+  double link_sigma_yaw_per_m = 5e-5;
+  double link_sigma_yaw_per_rad = 5e-4;
   /// kElasticChain: the chain starts at the first scan whose filter position sigma is below this [m] (the
   /// fixes place the chain; the filter pose is only the first guess).
   double elastic_max_start_sigma_m = 1.0;
@@ -118,7 +125,13 @@ struct MapBuilderOptions {
   /// few centimetres off, not a short odometry step).
   double loop_icp_prior_sigma_xy_m = 0.2;
   double loop_icp_prior_sigma_yaw_rad = 0.05;
-  ChainSmootherOptions smoother;
+  /// The chain's scale is estimated per window (the odometry's residual scale, 0.02-0.03 % after the
+  /// filter's speed-scale estimate on the simulated days; day 1 frame error 1.50 cm without, 1.43 with).
+  ChainSmootherOptions smoother = [] {
+    ChainSmootherOptions o;
+    o.estimate_scale = true;
+    return o;
+  }();
   bool project = true;  ///< false: poses only, no tile writes (evaluation runs)
   ScanToScanOptions scan_to_scan;
   RelaxationOptions relaxation;

@@ -31,8 +31,16 @@ struct ScanToScanOptions {
   double icp_max_distance_m = 0.25;   ///< point-to-line pairs farther than this are outliers [m]
   double icp_normal_radius_m = 0.30;  ///< neighbourhood of a reference point for its line [m]
   int icp_iterations = 15;
-  double icp_prior_sigma_xy_m = 0.005;      ///< odometry prior of the refinement: sigma over a step [m] ...
-  double icp_prior_sigma_xy_per_m = 0.01;   ///< ... plus this per metre travelled
+  /// Odometry prior of the refinement's translation: sigma over a step [m] plus this per metre travelled.
+  /// The car's wheel odometry, scaled by the filter's speed-scale estimate, is far more precise along the
+  /// drive than the match: measured on simulated day 1 against the truth, per 0.37 m step the odometry is
+  /// 0.28 mm along (0.03 % scale left), the point-to-line match with a weak prior 13 mm along (the lot's
+  /// surfaces run mostly with the lanes) and 0.9 mm across. With the old prior (5 mm + 1 %/m) the match's
+  /// along-track noise entered every link, correlated over tens of steps: 36 m of chain 124 mm along and
+  /// 34 mm across off; with this one 8 / 9 mm. The match still sets the heading (icp_prior_sigma_yaw_rad:
+  /// the gyro alone placed the chain worse) and the cross-track.
+  double icp_prior_sigma_xy_m = 1e-4;
+  double icp_prior_sigma_xy_per_m = 3e-4;
   double icp_prior_sigma_yaw_rad = 0.001;   ///< [rad] ...
   double icp_prior_sigma_yaw_per_rad = 0.01;  ///< ... plus this per radian turned
   double acceptance_threshold = 0.62;  ///< eq. 1 below this: the match is rejected (odometry used instead)
