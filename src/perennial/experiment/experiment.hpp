@@ -31,10 +31,11 @@ struct ExperimentOptions {
   bool reuse_simulation = true;  ///< keep simulated days whose manifest matches seed, world and days
   localization::LocalizerOptions localizer;  ///< the update mode is set per case
   mapping::BuildMapOptions build;            ///< the day-1 map
-  /// Where the day-1 map's poses come from: "chain" (the paper's section IV: scan-to-scan chain relaxed
-  /// onto RTK-GPS) or "truth" (the simulator's true poses: isolates the map-update policy under study
-  /// from map-building errors). Truth by default while map building misses its accuracy goals.
-  std::string map_poses = "truth";
+  /// Where the day-1 map's poses come from: "chain" (the paper's section IV: scan-to-scan chain
+  /// geo-positioned on RTK-GPS, build-map's defaults; 1.4 cm mean frame error on the default day 1) or
+  /// "truth" (the simulator's true poses: isolates the map-update policy under study from map-building
+  /// errors).
+  std::string map_poses = "chain";
   double mask_grow_m = 0.10;              ///< the hand-drawn mask is dilated by this (drawing and map errors)
   map::StationarityOptions stationarity;  ///< case 4: how the mask is learned
   /// Progress lines for a terminal (may be empty).

@@ -148,6 +148,9 @@ void MapBuilder::add(const ScanInput& input) {
   }
   add_frame(input, last.pose.compose(T_prev_cur));
   buffer_.back().link = link;
+  // Only the newest frame is matched on: the older frames' grids (2.5 MB each at 0.05 m) are dropped
+  // instead of being carried through the elastic lag (day-1 build: 723 MB peak before).
+  buffer_[buffer_.size() - 2].reference = ReferenceFrame{};
   if (use_local_map()) update_local_map(buffer_.back());
   if (elastic && options_.loop_closures) close_loop(buffer_.back());
   const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);

@@ -88,9 +88,9 @@ struct MapBuilderOptions {
   /// 0.47 mrad (the errors partly correlated, so the sigmas are a little looser than a random walk).
   /// The turn term matters most: with 0.01 per radian the chain bent in every turn toward the RTK-float
   /// fixes (sigma 0.15 m) at both ends of the drive (frames there 4.6 cm off); with 0.0005, 1.3 cm.
-  /// Frame error, simulated days 1 / 2 / 3 / 5 / 8 (loops on, chain scale on): 2.50 / 2.56 / 3.58 /
-  /// 3.62 / 2.81 cm with the old links (match translation, 1 mm + 4 mm/m, 2e-5 + 1e-4/m + 0.01/rad),
-  /// 1.41 / 1.36 / 2.05 / 2.41 / 1.63 cm with these (and the odometry prior of 1e-5 m).
+  /// Frame error, simulated days 1 / 2 / 3 / 5 / 8 (build-map defaults): 2.50 / 2.56 / 3.58 / 3.62 /
+  /// 2.81 cm with the old links (match translation, 1 mm + 4 mm/m, 2e-5 + 1e-4/m + 0.01/rad, no chain
+  /// scale), 1.43 / 1.41 / 2.13 / 2.51 / 1.59 cm with these; max on day 1 11.1 -> 2.6 cm.
   double link_sigma_xy_m = 3e-4;
   double link_sigma_xy_per_m = 1e-3;
   double link_sigma_yaw_rad = 1e-5;
