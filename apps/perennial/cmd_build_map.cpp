@@ -160,6 +160,10 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--icp-prior-sigma-xy", args->icp_prior_xy,
                   "Odometry prior of the point-to-line refinement: sigma over a step [m] (default 0.0001 "
                   "+ 0.0003 per metre; 0.2 for CARMEN logs)");
+  cmd->add_option("--icp-prior-sigma-per-m", o.builder.scan_to_scan.icp_prior_sigma_xy_per_m,
+                  "... plus this per metre travelled [m/m] (the vehicle's odometry after the filter's speed "
+                  "scale; 0.01 for odometry of about 1 %)")
+      ->capture_default_str();
   cmd->add_option("--icp-prior-sigma-yaw", args->icp_prior_yaw,
                   "... and of the heading [rad] (default 0.001; 0.05 for CARMEN logs)");
   cmd->add_option("--local-map-keyframes", args->local_map_keyframes,
