@@ -16,7 +16,8 @@ namespace perennial::mapping {
 namespace {
 
 TEST(MapBuilderSimTest, ChainOnASimulatedDayIsWithinTwoCentimetres) {
-  if (std::getenv("PERENNIAL_SANITIZED")) GTEST_SKIP() << "a simulated day and two matched builds (~10 s in release)";
+  if (std::getenv("PERENNIAL_SANITIZED"))
+    GTEST_SKIP() << "a simulated day and two matched builds (~10 s in release)";
   const auto out = std::filesystem::temp_directory_path() / "perennial_map_builder_sim";
   std::filesystem::remove_all(out);
   simulation::SimulationOptions so;

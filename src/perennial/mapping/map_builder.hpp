@@ -4,6 +4,8 @@
 //      the odometry+RTK filter pose interpolated to its stamp and that pose's position variance;
 //   2. its map frame (oriented with the car, holding all its points) is matched with the previous frame
 //      (scan_to_scan.hpp), which extends the chain of matched frames: P_f(new) = P_f(prev) * T_prev_new;
+//      the match is weighed against the odometry by their precisions, so on the car the link's translation
+//      is mostly the (filter-scaled) wheel odometry's and its heading the match's (scan_to_scan.hpp);
 //   3. the frames go into a buffer of up to buffer_size (paper: 20); when it is full the chain of the buffer
 //      is geo-positioned by the relaxation toward the GPS path (relaxation.hpp);
 //   4. the buffer's frames at their optimised poses are projected onto the map tiles.

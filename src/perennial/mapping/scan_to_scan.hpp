@@ -22,13 +22,14 @@
 namespace perennial::mapping {
 
 struct ScanToScanOptions {
-  double resolution_m = 0.05;      ///< cell side of the map frames [m] (finer than the tiles: the chain's precision)
-  double blur_sigma_cells = 2.0;   ///< fall-off around a measured cell [cells]
-  double max_range_m = 40.0;       ///< points farther from the car are not used [m]
+  /// Cell side of the map frames [m] (finer than the tiles: the chain's precision).
+  double resolution_m = 0.05;
+  double blur_sigma_cells = 2.0;  ///< fall-off around a measured cell [cells]
+  double max_range_m = 40.0;      ///< points farther from the car are not used [m]
   /// Consecutive points closer than this are joined by a drawn surface in the frame (0: points only) [m].
   double connect_neighbours_m = 0.5;
-  std::size_t max_points = 4000;   ///< the matched scan is thinned to one point per cell, then to this many
-  double icp_max_distance_m = 0.25;   ///< point-to-line pairs farther than this are outliers [m]
+  std::size_t max_points = 4000;     ///< the matched scan is thinned to one point per cell, then to this many
+  double icp_max_distance_m = 0.25;  ///< point-to-line pairs farther than this are outliers [m]
   double icp_normal_radius_m = 0.30;  ///< neighbourhood of a reference point for its line [m]
   int icp_iterations = 15;
   /// Odometry prior of the refinement's translation: sigma over a step [m] plus this per metre travelled.
@@ -41,7 +42,7 @@ struct ScanToScanOptions {
   /// the gyro alone placed the chain worse) and the cross-track.
   double icp_prior_sigma_xy_m = 1e-4;
   double icp_prior_sigma_xy_per_m = 3e-4;
-  double icp_prior_sigma_yaw_rad = 0.001;   ///< [rad] ...
+  double icp_prior_sigma_yaw_rad = 0.001;     ///< [rad] ...
   double icp_prior_sigma_yaw_per_rad = 0.01;  ///< ... plus this per radian turned
   double acceptance_threshold = 0.62;  ///< eq. 1 below this: the match is rejected (odometry used instead)
   matching::ScanMatcherOptions matcher = default_matcher();
@@ -97,7 +98,8 @@ class ReferenceFrame {
     Vec2 n;  ///< unit normal of the local line
   };
   [[nodiscard]] std::uint64_t bucket_key(std::int64_t bx, std::int64_t by) const {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bx)) << 32) | static_cast<std::uint32_t>(by);
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(bx)) << 32) |
+           static_cast<std::uint32_t>(by);
   }
   map::SubMap grid_;
   std::vector<Surfel> surfels_;
@@ -106,11 +108,11 @@ class ReferenceFrame {
 };
 
 struct ScanToScanResult {
-  Pose2 T_prev_cur;                 ///< the current car frame in the previous one
+  Pose2 T_prev_cur;                                          ///< the current car frame in the previous one
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, yaw) of T_prev_cur
-  double index = 0.5;               ///< eq. 1 of the best lattice pose
-  bool accepted = false;            ///< index >= acceptance_threshold
-  std::size_t points = 0;           ///< points matched
+  double index = 0.5;                                        ///< eq. 1 of the best lattice pose
+  bool accepted = false;                                     ///< index >= acceptance_threshold
+  std::size_t points = 0;                                    ///< points matched
 };
 
 /// The points of a scan thinned to one per cell of `resolution` and at most max_points, within max_range.
@@ -123,8 +125,9 @@ class ScanToScanMatcher {
   [[nodiscard]] const ScanToScanOptions& options() const { return options_; }
 
   /// Matches `current` on `previous` around the predicted relative motion (odometry) and its covariance.
-  ScanToScanResult match(const ReferenceFrame& previous, const OccupancyVector& current, const Pose2& predicted,
-                         const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const;
+  ScanToScanResult match(const ReferenceFrame& previous, const OccupancyVector& current,
+                         const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
+                         std::mt19937_64& rng) const;
 
  private:
   ScanToScanOptions options_;
