@@ -30,10 +30,10 @@ struct BuildMapArgs {
 void print_report(const perennial::mapping::BuildMapReport& r, bool carmen) {
   const auto& b = r.builder;
   fmt::print(
-      "{}: {} scans, {} frames ({} between frames, {} without pose), {} matches ({} rejected), {} buffers, "
-      "{} local-map keyframes\n",
+      "{}: {} scans, {} frames ({} between frames, {} without pose), {} matches ({} rejected, {} not "
+      "refined), {} buffers, {} local-map keyframes\n",
       carmen ? "log" : "day", b.scans, b.frames, b.between_frames, b.skipped_no_pose, b.matches,
-      b.matches_rejected, b.buffers, b.keyframes);
+      b.matches_rejected, b.matches_unrefined, b.buffers, b.keyframes);
   if (b.loop_matches > 0)
     fmt::print("loop closures: {} matches on an earlier pass, {} added as fixes\n", b.loop_matches,
                b.loop_closures);

@@ -11,6 +11,20 @@ namespace {
 
 namespace fs = std::filesystem;
 
+TEST(Experiment, DayOneMapAtTheTruePosesOnRequest) {
+  // --map-poses truth: the day-1 map from the simulator's true poses (isolates the update policy from
+  // map-building errors); the frames then sit exactly on the truth.
+  testing::TempDir dir("experiment_truth");
+  const auto r = testing::run_cli("experiment --days 1 --route-length 60 --cases 1 --map-poses truth --out " +
+                                  dir.path.string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("built the day-1 map (truth poses)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("frame error mean 0.000 m max 0.000 m"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path / "runs" / "case1" / "day-01" / "summary.yaml"));
+  const auto bad = testing::run_cli("experiment --days 1 --map-poses gps --out " + dir.path.string());
+  EXPECT_NE(bad.exit_code, 0);
+}
+
 TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
   testing::TempDir dir("experiment");
   const auto r = testing::run_cli("experiment --days 2 --route-length 100 --out " + dir.path.string());
@@ -54,6 +68,9 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
     EXPECT_TRUE(fs::exists(report / src)) << src;
   }
   EXPECT_NE(r.output.find("time taken"), std::string::npos);
+  // The day-1 map is built from the drive by default (the chain on RTK-GPS, paper section IV).
+  EXPECT_NE(r.output.find("built the day-1 map (chain poses)"), std::string::npos) << r.output;
+  EXPECT_NE(page.find("scan-to-scan chain relaxed onto RTK-GPS"), std::string::npos);
 
   // The page as a person sees it: headless Chromium loads it, and every image decodes.
   const fs::path chromium = "/usr/bin/chromium";

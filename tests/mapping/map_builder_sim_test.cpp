@@ -2,12 +2,14 @@
 // against the simulator's truth. This is the realistic check of the link model (map_builder.hpp): the
 // chain's translation from the filter-scaled wheel odometry, the heading from the match. With the match's
 // translation in the links (the earlier default prior, 5 mm + 1 %/m, and links of 1 mm + 4 mm/m that
-// turn freely in curves) the chain carried the match's along-track noise of ~13 mm a step.
+// turn freely in curves, no chain scale) the chain carried the match's along-track noise (13 mm RMS a
+// step on simulated day 1, from 1.5 mm median and 1 % of the steps over 7 cm).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
 #include <filesystem>
 
+#include "../map/test_map_dir.hpp"
 #include "perennial/mapping/build_map.hpp"
 #include "perennial/simulation/simulator.hpp"
 #include "perennial/simulation/world_io.hpp"
@@ -18,8 +20,8 @@ namespace {
 TEST(MapBuilderSimTest, ChainOnASimulatedDayIsWithinTwoCentimetres) {
   if (std::getenv("PERENNIAL_SANITIZED"))
     GTEST_SKIP() << "a simulated day and two matched builds (~10 s in release)";
-  const auto out = std::filesystem::temp_directory_path() / "perennial_map_builder_sim";
-  std::filesystem::remove_all(out);
+  testing::TempDir dir("map_builder_sim");
+  const auto out = dir.path / "campaign";
   simulation::SimulationOptions so;
   so.days = 1;
   so.seed = 1;
@@ -29,7 +31,7 @@ TEST(MapBuilderSimTest, ChainOnASimulatedDayIsWithinTwoCentimetres) {
 
   BuildMapOptions now;  // defaults
   const BuildMapReport a = build_map_from_day(day, "", now);
-  BuildMapOptions before;  // the match's translation in the links, soft turns
+  BuildMapOptions before;  // the earlier defaults: the match's translation in the links, soft turns, no scale
   before.builder.scan_to_scan.icp_prior_sigma_xy_m = 0.005;
   before.builder.scan_to_scan.icp_prior_sigma_xy_per_m = 0.01;
   before.builder.link_sigma_xy_m = 0.001;
@@ -37,6 +39,7 @@ TEST(MapBuilderSimTest, ChainOnASimulatedDayIsWithinTwoCentimetres) {
   before.builder.link_sigma_yaw_rad = 2e-5;
   before.builder.link_sigma_yaw_per_m = 1e-4;
   before.builder.link_sigma_yaw_per_rad = 0.01;
+  before.builder.smoother.estimate_scale = false;
   const BuildMapReport b = build_map_from_day(day, "", before);
   ASSERT_TRUE(a.frame_position_error_m && b.frame_position_error_m);
   const double ea = a.frame_position_error_m->mean, eb = b.frame_position_error_m->mean;
@@ -46,7 +49,6 @@ TEST(MapBuilderSimTest, ChainOnASimulatedDayIsWithinTwoCentimetres) {
   EXPECT_LT(ea, 0.02);
   EXPECT_LT(a.frame_position_error_m->max, 0.06);
   EXPECT_LT(ea, 0.8 * eb);
-  std::filesystem::remove_all(out);
 }
 
 }  // namespace

@@ -108,7 +108,8 @@ TEST(MappingTest, ChainAndRelaxationRecoverTheTruePoses) {
 TEST(MappingTest, ElasticChainOnRtkFixesRecoversTheTruePoses) {
   // The same drive with the elastic chain: fixes of an antenna 1 m ahead at every 10th scan, 1.5 cm
   // noise plus a slow 2 cm drift (a receiver's correlated error), a short lag so that frames are held and
-  // projected window after window.
+  // projected window after window. The odometry is 1 % off (make_drive) and the matcher's prior is the
+  // car's (0.03 %): the elastic chain's scale (on by default) takes the 1 % out.
   Drive d = make_drive(160, 11);
   std::mt19937_64 rng(4);
   std::normal_distribution<double> n01(0.0, 1.0);

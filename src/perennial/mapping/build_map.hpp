@@ -35,9 +35,10 @@ struct BuildMapOptions {
   double carmen_icp_prior_sigma_yaw_rad = 0.05;
   /// For .clf logs, scan-to-local-map matching (MapBuilderOptions::local_map_keyframes): the chain of
   /// scan-to-scan matches alone drifts open-loop; on the sub-map of the last 20 keyframes (0.5 m / 0.25
-  /// rad apart) the relations error (trans mean) went intel 1.353 -> 0.225 m, aces 0.649 -> 0.089 m,
-  /// fr079 0.907 -> 0.069 m (published scan matching: 0.220, 0.173, 0.258); 10 keyframes 0.3 m apart:
-  /// 0.432, 0.332, 0.085; 40: 0.206, 0.290, 0.143.
+  /// rad apart) the relations error (trans mean) went intel 1.357 -> 0.221 m, aces 0.654 -> 0.089 m,
+  /// fr079 0.906 -> 0.082 m (published scan matching: 0.220, 0.173, 0.258); 10 keyframes 0.3 m apart:
+  /// 0.427, 0.400, 0.141; 40: 0.168, 0.320, 0.059. These chains are sensitive to small changes (aces
+  /// 0.281 m with the odometry prior's per-metre term at 1 % instead of the day folders' 0.03 %).
   std::size_t carmen_local_map_keyframes = 20;
   /// Given carmen poses are used for scans stamped within this of a pose [s] (no interpolation: the
   /// GMapping poses are ~3 s apart).

@@ -169,10 +169,11 @@ struct MapBuilderReport {
   std::size_t skipped_no_pose = 0;  ///< scans without a geo pose (kMatchedAndRelaxed) or given pose (kGiven)
   std::size_t between_frames = 0;   ///< scans that did not move enough to become a frame
   std::size_t matches = 0;
-  std::size_t matches_rejected = 0;  ///< odometry used for that link of the chain
-  std::size_t keyframes = 0;         ///< local-map keyframes made
-  std::size_t loop_matches = 0;      ///< loop-closure matches tried (loop_closures)
-  std::size_t loop_closures = 0;     ///< ... accepted and added as fixes
+  std::size_t matches_rejected = 0;   ///< odometry used for that link of the chain
+  std::size_t matches_unrefined = 0;  ///< accepted, but the point-to-line refinement failed (lattice pose)
+  std::size_t keyframes = 0;          ///< local-map keyframes made
+  std::size_t loop_matches = 0;       ///< loop-closure matches tried (loop_closures)
+  std::size_t loop_closures = 0;      ///< ... accepted and added as fixes
   std::size_t buffers = 0;
   double max_correction_m = 0.0;  ///< largest relaxation translation of a buffer's new frames [m]
   double mean_correction_m = 0.0;
@@ -204,7 +205,8 @@ class MapBuilder {
  private:
   struct Frame {
     OccupancyVector scan;
-    ReferenceFrame reference;
+    ReferenceFrame
+        reference;  ///< the match grid: only the newest frame keeps it (the next scan is matched on it)
     Pose2 odometry;
     Pose2 pose;  ///< chain pose, then optimised
     std::optional<Pose2> geo;

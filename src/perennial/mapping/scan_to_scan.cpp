@@ -23,6 +23,10 @@ void ScanToScanOptions::validate() const {
   if (max_points < 3) throw OptionsError("scan-to-scan: max_points must be >= 3");
   if (!(acceptance_threshold >= 0.0 && acceptance_threshold <= 1.0))
     throw OptionsError("scan-to-scan: acceptance_threshold must be in [0, 1]");
+  if (!(icp_prior_sigma_xy_m > 0.0) || !(icp_prior_sigma_xy_per_m >= 0.0) ||
+      !(icp_prior_sigma_yaw_rad > 0.0) || !(icp_prior_sigma_yaw_per_rad >= 0.0))
+    throw OptionsError(
+        "scan-to-scan: the icp_prior sigmas must be > 0 (their per-metre and per-radian terms >= 0)");
   matcher.validate();
 }
 
@@ -277,6 +281,7 @@ ScanToScanResult ScanToScanMatcher::match(const ReferenceFrame& previous, const 
     if (icp.ok) {
       r.T_prev_cur = icp.pose;
       r.covariance = icp.covariance;
+      r.refined = true;
       return r;
     }
   }
