@@ -124,30 +124,26 @@ void MapBuilder::add(const ScanInput& input) {
   const double syaw = options_.odometry_sigma_yaw_rad + options_.odometry_sigma_yaw_per_rad * turn;
   const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
   Pose2 T_prev_cur = delta;
-  bool accepted = false, refined = false;
+  ScanToScanResult m;
   if (use_local_map() && !local_map_.empty()) {
     // Matched on the sub-map, in the newest keyframe's frame: predicted = keyframe^-1 * prev * odometry.
     const Pose2 T_key_prev = keyframes_.back().pose.inverse().compose(last.pose);
     const Pose2 predicted = T_key_prev.compose(delta);
-    const ScanToScanResult m = matcher_.match(local_map_, input.scan, predicted, cov, rng_);
-    accepted = m.accepted;
-    refined = m.refined;
-    if (accepted) T_prev_cur = T_key_prev.inverse().compose(m.T_prev_cur);
+    m = matcher_.match(local_map_, input.scan, predicted, cov, rng_);
+    if (m.accepted) T_prev_cur = T_key_prev.inverse().compose(m.T_prev_cur);
   } else {
-    const ScanToScanResult m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
-    accepted = m.accepted;
-    refined = m.refined;
-    if (accepted) T_prev_cur = m.T_prev_cur;
+    m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
+    if (m.accepted) T_prev_cur = m.T_prev_cur;
   }
   ++report_.matches;
-  if (!accepted) ++report_.matches_rejected;
+  if (!m.accepted) ++report_.matches_rejected;
   ChainLink link{T_prev_cur, {sxy, sxy, syaw}};  // a rejected match: the odometry and its spread
-  if (accepted) {
+  if (m.accepted) {
     const double lxy = options_.link_sigma_xy_m + options_.link_sigma_xy_per_m * dist;
     const double lyaw = options_.link_sigma_yaw_rad + options_.link_sigma_yaw_per_m * dist +
                         options_.link_sigma_yaw_per_rad * turn;
     link.sigma = {lxy, lxy, lyaw};
-    if (!refined) {  // the lattice pose: up to half a frame cell off, and no odometry prior in it
+    if (!m.refined) {  // the lattice pose: up to half a frame cell off, and no odometry prior in it
       ++report_.matches_unrefined;
       const double half_cell = 0.5 * options_.scan_to_scan.resolution_m;
       link.sigma = {std::max(lxy, half_cell), std::max(lxy, half_cell), std::max(lyaw, syaw)};
