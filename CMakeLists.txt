@@ -25,6 +25,23 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
+# Recordings: rosbag2 sqlite3 storage, MCAP chunks (lz4, zstd).
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# ROS 1 bags are read with Debian's librosbag-storage-dev (no ROS master needed). Its headers pull in
+# pluginlib, class_loader, rcpputils, rcutils and ament_index_cpp, each in its own include folder.
+find_path(ROSBAG_STORAGE_INCLUDE_DIR rosbag/bag.h REQUIRED)
+set(ROSBAG_STORAGE_INCLUDE_DIRS ${ROSBAG_STORAGE_INCLUDE_DIR})
+foreach(sub pluginlib class_loader rcpputils rcutils ament_index_cpp)
+  find_path(ROSBAG_${sub}_DIR NAMES ${sub} PATHS /usr/include/${sub} NO_DEFAULT_PATH REQUIRED)
+  list(APPEND ROSBAG_STORAGE_INCLUDE_DIRS ${ROSBAG_${sub}_DIR})
+endforeach()
+set(ROSBAG_STORAGE_LIBRARIES)
+foreach(lib rosbag_storage roscpp_serialization rostime cpp_common console_bridge class_loader boost_filesystem)
+  find_library(ROSBAG_LIB_${lib} ${lib} REQUIRED)
+  list(APPEND ROSBAG_STORAGE_LIBRARIES ${ROSBAG_LIB_${lib}})
+endforeach()
 
 # Warnings and sanitizers are per target, through this interface library.
 add_library(perennial_flags INTERFACE)
@@ -47,8 +64,13 @@ add_library(perennial::perennial ALIAS perennial)
 target_include_directories(perennial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(perennial
   PUBLIC Eigen3::Eigen fmt::fmt spdlog::spdlog Threads::Threads
-  PRIVATE perennial_flags yaml-cpp PNG::PNG ZLIB::ZLIB PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES})
+  PRIVATE perennial_flags yaml-cpp PNG::PNG ZLIB::ZLIB PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES}
+          PkgConfig::SQLITE3 PkgConfig::LZ4 PkgConfig::ZSTD ${ROSBAG_STORAGE_LIBRARIES})
 target_include_directories(perennial PRIVATE ${GeographicLib_INCLUDE_DIRS})
+# Only the ROS 1 bag reader sees the rosbag headers (system includes: their warnings are not ours).
+list(TRANSFORM ROSBAG_STORAGE_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE ROSBAG_ISYSTEM)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/perennial/sensor/recording/ros1_bag_reader.cpp
+  PROPERTIES COMPILE_OPTIONS "${ROSBAG_ISYSTEM}")
 target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION}"
                                    PRIVATE PERENNIAL_SHARE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/share/perennial")
 
