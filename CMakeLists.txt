@@ -32,7 +32,10 @@ pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 # ROS 1 bags are read with Debian's librosbag-storage-dev (no ROS master needed). Its headers pull in
 # pluginlib, class_loader, rcpputils, rcutils and ament_index_cpp, each in its own include folder.
 find_path(ROSBAG_STORAGE_INCLUDE_DIR rosbag/bag.h REQUIRED)
-set(ROSBAG_STORAGE_INCLUDE_DIRS ${ROSBAG_STORAGE_INCLUDE_DIR})
+set(ROSBAG_STORAGE_INCLUDE_DIRS)
+if(NOT ROSBAG_STORAGE_INCLUDE_DIR STREQUAL "/usr/include")  # never -isystem the system folder itself
+  list(APPEND ROSBAG_STORAGE_INCLUDE_DIRS ${ROSBAG_STORAGE_INCLUDE_DIR})
+endif()
 foreach(sub pluginlib class_loader rcpputils rcutils ament_index_cpp)
   find_path(ROSBAG_${sub}_DIR NAMES ${sub} PATHS /usr/include/${sub} NO_DEFAULT_PATH REQUIRED)
   list(APPEND ROSBAG_STORAGE_INCLUDE_DIRS ${ROSBAG_${sub}_DIR})

@@ -9,6 +9,8 @@
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/tum.hpp"
 #include "perennial/mapping/build_map.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
+#include "recording_options.hpp"
 
 namespace {
 
@@ -25,6 +27,8 @@ struct BuildMapArgs {
   double icp_prior_yaw = 0.0;
   int local_map_keyframes = -1;  // < 0: the default of the input kind
   perennial::mapping::BuildMapOptions options;
+  perennial::cli::RecordingArgs recording;
+  CLI::App* cmd = nullptr;
 };
 
 void print_report(const perennial::mapping::BuildMapReport& r, bool carmen) {
@@ -64,9 +68,16 @@ void run_build_map(BuildMapArgs a) {
   namespace mp = perennial::mapping;
   const std::filesystem::path input(a.dataset);
   const bool carmen = mp::is_carmen_log(input);
-  if (!carmen && !std::filesystem::is_directory(input))
-    throw perennial::InputError(
-        fmt::format("{}: neither a day folder nor a CARMEN log (.clf[.gz|.bz2])", a.dataset));
+  const bool messages = perennial::sensor::recording::is_message_recording(input);
+  if (!carmen && !messages && !std::filesystem::is_directory(input))
+    throw perennial::InputError(fmt::format(
+        "{}: neither a day folder, a ROS bag (.bag, .db3, .mcap, rosbag2 folder) nor a CARMEN log (.clf[.gz|.bz2])",
+        a.dataset));
+  if (!messages) perennial::cli::refuse_recording_options(a.recording, a.dataset, carmen ? "CARMEN log" : "day folder");
+  if (!carmen)
+    for (const char* o : {"--beam-spacing"})
+      if (a.cmd->count(o) > 0)
+        throw perennial::OptionsError(fmt::format("{}: {} applies to CARMEN logs only", a.dataset, o));
   if (a.spacing == "pi/n")
     a.options.carmen.spacing = mp::BeamSpacing::kPiOverN;
   else if (a.spacing == "pi/(n-1)")
@@ -95,8 +106,12 @@ void run_build_map(BuildMapArgs a) {
   if (!a.poses.empty()) a.options.poses = a.poses;
   if (a.out.empty() && a.trajectory_out.empty())
     throw perennial::OptionsError("give --out MAP (the map folder) and/or --trajectory-out FILE");
-  const mp::BuildMapReport r = carmen ? mp::build_map_from_carmen(input, a.out, a.options)
-                                      : mp::build_map_from_day(input, a.out, a.options);
+  const mp::BuildMapReport r =
+      carmen     ? mp::build_map_from_carmen(input, a.out, a.options)
+      : messages ? mp::build_map_from_recording(
+                       perennial::sensor::recording::open_drive_recording(input, a.recording.resolved()), a.out,
+                       a.options)
+                 : mp::build_map_from_day(input, a.out, a.options);
   print_report(r, carmen);
   if (!a.trajectory_out.empty()) {
     std::vector<perennial::filter::TimedPose> poses = r.poses;
@@ -113,8 +128,10 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   auto& o = args->options;
   CLI::App* cmd =
       app.add_subcommand("build-map", "Build a geo-referenced tile map from a day folder or a CARMEN log");
+  args->cmd = cmd;
   cmd->add_option("--dataset", args->dataset,
-                  "Day folder (dataset.yaml) or CARMEN log (.clf, .clf.gz, .clf.bz2)")
+                  "Day folder (dataset.yaml), ROS 1 bag (.bag), ROS 2 bag (.db3, .mcap, folder with "
+                  "metadata.yaml) or CARMEN log (.clf, .clf.gz, .clf.bz2)")
       ->required();
   cmd->add_option("--out", args->out, "Map folder to create (map.yaml, tiles/)");
   cmd->add_option("--poses", args->poses, "Build from these poses (TUM or `t x y theta`), without matching");
@@ -189,6 +206,9 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
                   "Elastic chain: sigma of a loop-closure fix (the earlier pass's error) [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
+  perennial::cli::add_topic_options(cmd, args->recording);
+  perennial::cli::add_calibration_options(cmd, args->recording);
+  perennial::cli::add_origin_option(cmd, args->recording);
   cmd->callback([args] { run_build_map(*args); });
 });
 

@@ -9,7 +9,10 @@
 #include "perennial/localization/carmen_inputs.hpp"
 #include "perennial/localization/drive.hpp"
 #include "perennial/mapping/build_map.hpp"
+#include "perennial/map/map_metadata.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
 #include "progress.hpp"
+#include "recording_options.hpp"
 
 namespace perennial::cli {
 namespace {
@@ -24,6 +27,7 @@ struct LocalizeArgs {
   std::string spacing;
   std::string matcher = "likelihood";
   localization::DriveOptions options;
+  RecordingArgs recording;
   CLI::App* cmd = nullptr;
 };
 
@@ -65,6 +69,27 @@ void run_day(LocalizeArgs& a) {
   progress.done();
   localization::write_drive_outputs(a.out, r);
   print_summary(r.summary, true);
+  fmt::print("wrote {}/trajectory.tum, errors.csv, summary.yaml\n", a.out);
+}
+
+/// A ROS bag or MCAP file: the streams found by type, decoded once; the local frame is the map's (its
+/// georeference turns the GNSS fixes into map coordinates).
+void run_recording(LocalizeArgs& a) {
+  namespace rec = sensor::recording;
+  rec::RecordingOptions ro = a.recording.resolved();
+  ro.origin = map::read_map_metadata(std::filesystem::path(a.map_dir) / "map.yaml").georeference.origin();
+  Progress progress(fmt::format("localize {} ({})", a.dataset, a.update));
+  const rec::DriveRecording recording = rec::open_drive_recording(a.dataset, ro);
+  const localization::DayInputs in =
+      localization::load_drive_inputs(recording, a.options.localizer, a.options.ground_truth);
+  a.options.progress = [&](double f) { progress.update(f); };
+  const localization::DriveResult r = localization::localize_day(in, a.map_dir, a.options);
+  progress.done();
+  localization::write_drive_outputs(a.out, r);
+  print_summary(r.summary, in.truth.has_value());
+  const auto& u = recording.streams_used;
+  fmt::print("{}: lidar {}, odometry {}, imu {}, gnss {}{}\n", recording.format, u.lidar, u.odometry,
+             u.imu.empty() ? "-" : u.imu, u.gnss.empty() ? "-" : u.gnss, u.truth.empty() ? "" : ", truth " + u.truth);
   fmt::print("wrote {}/trajectory.tum, errors.csv, summary.yaml\n", a.out);
 }
 
@@ -132,16 +157,41 @@ void run_carmen(LocalizeArgs& a) {
   fmt::print("wrote {}/trajectory.tum (log stamps, sorted), errors.csv, summary.yaml\n", a.out);
 }
 
+/// Options that act on one kind of input only are refused on the others.
+void refuse_inapplicable(const LocalizeArgs& a, bool carmen) {
+  if (!carmen) {
+    for (const char* o : {"--reference", "--beam-spacing", "--matcher"})
+      if (a.cmd->count(o) > 0)
+        throw OptionsError(fmt::format("{}: {} applies to CARMEN logs only", a.dataset, o));
+    return;
+  }
+  // The likelihood-field tracker has no random poses, no eq. 1 threshold and no mask weight.
+  if (a.matcher == "likelihood")
+    for (const char* o : {"--poses", "--threshold", "--alpha", "--max-points"})
+      if (a.cmd->count(o) > 0)
+        throw OptionsError(fmt::format(
+            "{}: {} does not act on the likelihood-field matcher (CARMEN default); use --matcher index", a.dataset, o));
+}
+
 void run(LocalizeArgs& a) {
+  refuse_inapplicable(a, mapping::is_carmen_log(a.dataset));
   a.options.localizer.update = localization::parse_update_mode(a.update);
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
+  if (sensor::recording::is_message_recording(a.dataset)) {
+    run_recording(a);
+    return;
+  }
   if (mapping::is_carmen_log(a.dataset)) {
+    refuse_recording_options(a.recording, a.dataset, "CARMEN log");
     run_carmen(a);
     return;
   }
+  refuse_recording_options(a.recording, a.dataset, "day folder");
   if (!std::filesystem::is_directory(a.dataset))
     throw InputError(
-        fmt::format("{}: neither a day folder nor a CARMEN log (.clf/.log[.gz|.bz2])", a.dataset));
+        fmt::format("{}: neither a day folder, a ROS bag (.bag, .db3, .mcap, rosbag2 folder) nor a CARMEN log "
+                    "(.clf/.log[.gz|.bz2])",
+                    a.dataset));
   run_day(a);
 }
 
@@ -152,7 +202,8 @@ const RegisterCommand kRegister([](CLI::App& app) {
   args->cmd = cmd;
   cmd->add_option("--map", args->map_dir, "Map folder (updated in place unless --update none)")->required();
   cmd->add_option("--dataset", args->dataset,
-                  "Day folder (dataset.yaml + recordings) or CARMEN log (.clf[.bz2|.gz])")
+                  "Day folder (dataset.yaml + recordings), ROS 1 bag (.bag), ROS 2 bag (.db3, .mcap, folder "
+                  "with metadata.yaml) or CARMEN log (.clf[.bz2|.gz])")
       ->required();
   cmd->add_option("--out", args->out, "Run folder for trajectory.tum, errors.csv, summary.yaml")->required();
   cmd->add_option("--update", args->update,
@@ -190,6 +241,8 @@ const RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of the random poses")->capture_default_str();
+  add_topic_options(cmd, args->recording);
+  add_calibration_options(cmd, args->recording);
   cmd->callback([args] { run(*args); });
 });
 

@@ -1,6 +1,8 @@
 // perennial pcap export: VLP-16 recording -> one binary PCD per revolution.
+// perennial pcap positions: the position packets of a recording (GPS fixes, PPS state) as CSV.
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -10,6 +12,7 @@
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/velodyne/pcd_io.hpp"
+#include "perennial/sensor/velodyne/position_packet.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
 namespace {
@@ -71,6 +74,75 @@ void run_export(const ExportArgs& a) {
       << fmt::format("gaps: {}\n", s.gaps) << fmt::format("output: {}\n", a.out_dir);
 }
 
+struct PositionsArgs {
+  std::string pcap;
+  int port = vlp16_position::kPort;
+};
+
+std::string csv_quoted(const std::string& s) {
+  std::string out = "\"";
+  for (const char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+std::string optional_number(const std::optional<double>& v, int decimals) {
+  return v ? fmt::format("{:.{}f}", *v, decimals) : std::string();
+}
+
+std::string date_text(const RmcSentence& r) {
+  return r.date ? fmt::format("{:04d}-{:02d}-{:02d}", r.date->year, r.date->month, r.date->day)
+                : std::string();
+}
+
+std::string time_text(const RmcSentence& r) {
+  if (!r.utc_time_s) return {};
+  const long long cs = std::llround(*r.utc_time_s * 100.0);  // centiseconds, as the sentences have them
+  return fmt::format("{:02d}:{:02d}:{:02d}.{:02d}", cs / 360000, cs / 6000 % 60, cs / 100 % 60, cs % 100);
+}
+
+// CSV of every position packet on stdout; the summary on stderr, so the CSV can be redirected.
+void run_positions(const PositionsArgs& a) {
+  const std::vector<PositionPacket> packets =
+      read_position_packets(a.pcap, static_cast<std::uint16_t>(a.port));
+  std::cout << "record,record_time,sensor_time,pps,date,utc_time,status,latitude_deg,longitude_deg,speed_mps,"
+               "course_deg,problem\n";
+  std::size_t rmc = 0, valid = 0;
+  const PositionPacket* first_fix = nullptr;
+  const PositionPacket* first_problem = nullptr;
+  for (const PositionPacket& p : packets) {
+    std::string line = fmt::format("{},{:.6f},", p.record, p.record_time_s);
+    if (p.payload_size == vlp16_position::kPacketSize)
+      line +=
+          fmt::format("{:.6f},{}", vlp16_packet_time(p.us_past_hour, p.record_time_s), describe_pps(p.pps));
+    else
+      line += ",";
+    if (p.rmc) {
+      const RmcSentence& r = *p.rmc;
+      line += fmt::format(",{},{},{},{},{},{},{},", date_text(r), time_text(r), r.valid ? 'A' : 'V',
+                          optional_number(r.latitude_deg, 9), optional_number(r.longitude_deg, 9),
+                          optional_number(r.speed_mps, 4), optional_number(r.course_deg, 2));
+      ++rmc;
+      valid += r.valid;
+      if (r.valid && first_fix == nullptr) first_fix = &p;
+    } else {
+      line += ",,,,,,,," + csv_quoted(p.problem);
+      if (first_problem == nullptr) first_problem = &p;
+    }
+    std::cout << line << "\n";
+  }
+  std::cerr << fmt::format(
+      "position packets: {} (UDP port {}), RMC sentences: {}, fixes valid: {}, problems: {}\n",
+      packets.size(), a.port, rmc, valid, packets.size() - rmc);
+  if (first_fix != nullptr) {
+    const RmcSentence& r = *first_fix->rmc;
+    std::cerr << fmt::format("first fix: {:.9f} {:.9f} at {} {} UTC (record {}, PPS {})\n", *r.latitude_deg,
+                             *r.longitude_deg, date_text(r), time_text(r), first_fix->record,
+                             describe_pps(first_fix->pps));
+  }
+  if (first_problem != nullptr)
+    std::cerr << fmt::format("first problem: record {}: {}\n", first_problem->record, first_problem->problem);
+}
+
 const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   CLI::App* pcap = app.add_subcommand("pcap", "Velodyne VLP-16 recordings (pcap)");
   pcap->require_subcommand(1);
@@ -100,6 +172,15 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   exp->add_flag("--complete-only", args->complete_only,
                 "Skip the partial first/last revolutions and those with gaps");
   exp->callback([args] { run_export(*args); });
+
+  auto positions = std::make_shared<PositionsArgs>();
+  CLI::App* pos = pcap->add_subcommand(
+      "positions", "Print the position packets (GPS RMC fixes, PPS state) as CSV; a summary on stderr");
+  pos->add_option("pcap", positions->pcap, "Velodyne pcap file")->required()->check(CLI::ExistingFile);
+  pos->add_option("--port", positions->port, "UDP destination port of position packets")
+      ->check(CLI::Range(1, 65535))
+      ->capture_default_str();
+  pos->callback([positions] { run_positions(*positions); });
 });
 
 }  // namespace

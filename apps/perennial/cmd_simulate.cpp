@@ -7,6 +7,7 @@
 
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
+#include "perennial/sensor/recording/day_export.hpp"
 #include "perennial/simulation/simulator.hpp"
 #include "perennial/simulation/world_io.hpp"
 
@@ -18,6 +19,7 @@ struct SimulateArgs {
   perennial::simulation::SimulationOptions options;
   bool no_lidar = false;
   double route_length_m = 0.0;
+  std::vector<std::string> recordings;  // "bag", "mcap": each day also written as DAY/DAY.bag, DAY/DAY.mcap
 };
 
 void run_simulate(const SimulateArgs& a) {
@@ -42,6 +44,14 @@ void run_simulate(const SimulateArgs& a) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fmt::print("done: {} day(s) in {:.1f} s; manifest {}\n", reports.size(), total,
              (std::filesystem::path(a.out) / "manifest.yaml").string());
+  for (const auto& r : reports)
+    for (const std::string& ext : a.recordings) {
+      const std::filesystem::path day = std::filesystem::path(a.out) / r.folder;
+      const std::filesystem::path file = day / (r.folder + "." + ext);
+      const auto e = perennial::sensor::recording::export_day_folder(day, file);
+      fmt::print("wrote {} ({:.1f} MB, {} scans)\n", file.string(), static_cast<double>(e.bytes) / 1e6,
+                 e.lidar_messages);
+    }
 }
 
 const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
@@ -59,6 +69,10 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--route-length", args->route_length_m,
                   "Drive only the first N metres of the route (0 = all)");
   cmd->add_flag("--no-lidar", args->no_lidar, "Skip the VLP-16 (empty lidar.pcap), proprioceptive data only");
+  cmd->add_option("--recordings", args->recordings,
+                  "Also write each day as a ROS recording: bag (ROS 1), mcap (ROS 2), or both (`perennial export`)")
+      ->check(CLI::IsMember({"bag", "mcap"}))
+      ->delimiter(',');
   cmd->callback([args] { run_simulate(*args); });
 });
 

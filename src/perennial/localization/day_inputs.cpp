@@ -12,6 +12,7 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_index.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
@@ -76,33 +77,49 @@ const OccupancyVector& Scans::operator[](std::size_t k) const {
 
 DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,
                           const filter::GpsFusionOptions& ground_truth, const DecodeOptions& decode) {
+  options.validate();
+  const double cpu0 = process_cpu_seconds();
+  const auto t0 = std::chrono::steady_clock::now();
+  const sensor::recording::DriveRecording recording = sensor::recording::open_drive_recording(day_dir);
+  // The opening (dataset.yaml and the CSVs) is part of the reading.
+  const double open_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double open_cpu_s = process_cpu_seconds() - cpu0;
+  DayInputs in = load_drive_inputs(recording, options, ground_truth, decode);
+  in.read_seconds += open_s;
+  in.read_cpu_seconds += open_cpu_s;
+  return in;
+}
+
+DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, const LocalizerOptions& options,
+                            const filter::GpsFusionOptions& ground_truth, const DecodeOptions& decode) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_seconds();
   options.validate();
-  const sensor::DayDataset day = sensor::load_day_dataset(day_dir);
-  const sensor::DayRecordings rec = sensor::load_day_recordings(day);
-  if (rec.wheel_speeds.empty())
-    throw InputError(fmt::format("{}: no wheel speeds: cannot predict", day.files.wheel_speeds.string()));
+  const sensor::DayRecordings& rec = recording.streams;
+  const std::string where = recording.path.string();
+  if (rec.wheel_speeds.empty()) throw InputError(fmt::format("{}: no wheel speeds: cannot predict", where));
+  if (!recording.read_revolutions)
+    throw InputError(fmt::format("{}: no LiDAR stream ({}): nothing to localize with", where, recording.format));
   DayInputs in;
-  in.directory = day_dir;
-  in.name = day_dir.filename().string();
+  in.directory = recording.path;
+  in.name = recording.name;
+  in.warnings = recording.warnings;
 
   // Odometry (prediction) and the odometry+RTK filter (ground truth of a real drive, initial pose).
   filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.odometry);
-  if (odo.steps.empty())
-    throw InputError(fmt::format("{}: odometry is empty", day.files.wheel_speeds.string()));
+  if (odo.steps.empty()) throw InputError(fmt::format("{}: odometry is empty", where));
   const filter::Trajectory odom_trajectory(odo.poses);
   for (const auto& g : odo.report.wheel_gaps)
     in.warnings.push_back(
         fmt::format("wheel speeds: gap of {:.2f} s at t={:.3f}: integrated across", g.duration(), g.start));
-  if (!rec.gps.empty()) {
+  if (!rec.gps.empty() && recording.origin) {
     filter::GpsFusionOptions g = ground_truth;
     g.odometry = options.odometry;
-    g.lever_arm_car = {day.gps_antenna_car_m.x, day.gps_antenna_car_m.y};
+    g.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
     try {
       const filter::GpsFusionResult r =
-          filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, day.georeference(), g);
+          filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, recording.georeference(), g);
       in.rtk = r.trajectory;
       for (const auto& d : r.report.dropouts)
         in.warnings.push_back(
@@ -137,19 +154,19 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
 
   // Every revolution's occupancy vector, motion-compensated with the odometry.
   sensor::OccupancyVectorOptions ov = options.occupancy;
-  ov.max_range_m = std::min({ov.max_range_m, day.sensors.lidar_max_range_m, options.max_point_range_m});
+  ov.max_range_m = std::min({ov.max_range_m, recording.sensors.lidar_max_range_m, options.max_point_range_m});
   if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (with 0.2 m of margin)
-    ov.ego_min_x_m = -day.vehicle.rear_overhang_m - 0.2;
-    ov.ego_max_x_m = day.vehicle.length_m - day.vehicle.rear_overhang_m + 0.2;
-    ov.ego_half_width_m = 0.5 * day.vehicle.width_m + 0.2;
+    ov.ego_min_x_m = -recording.vehicle.rear_overhang_m - 0.2;
+    ov.ego_max_x_m = recording.vehicle.length_m - recording.vehicle.rear_overhang_m + 0.2;
+    ov.ego_half_width_m = 0.5 * recording.vehicle.width_m + 0.2;
   }
-  const sensor::OccupancyVectorBuilder builder(ov, day.T_car_lidar.isometry());
+  const Eigen::Isometry3d T_car_lidar = recording.T_car_lidar.isometry();
+  const sensor::OccupancyVectorBuilder builder(ov, T_car_lidar);
   // Only returns that can reach the height band become points (no levelling is applied here): the same
   // occupancy vectors from a fraction of the points (bench/localization_bench.cpp measures both ways).
   sensor::Vlp16PcapOptions pcap;
   if (decode.band_windows)
-    pcap.decoder.laser_windows =
-        sensor::band_range_windows(pcap.decoder.calibration, ov, day.T_car_lidar.isometry());
+    pcap.decoder.laser_windows = sensor::band_range_windows(pcap.decoder.calibration, ov, T_car_lidar);
   const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
   // A revolution is kept when it has returns, lies inside the odometry (to predict with) and is newer
   // than the one before (the filter cannot go back); its stamp is known from its returns' times alone.
@@ -162,10 +179,9 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
     }
     return true;
   };
-  sensor::Vlp16PcapStats stats;
   double previous = -std::numeric_limits<double>::infinity();
-  if (decode.on_demand) {
-    auto source = std::make_shared<OnDemand>(day.files.lidar_pcap, pcap, builder, odom_trajectory);
+  if (decode.on_demand && recording.pcap) {
+    auto source = std::make_shared<OnDemand>(*recording.pcap, pcap, builder, odom_trajectory);
     std::vector<double> stamps;
     for (std::size_t k = 0; k < source->index.size(); ++k) {
       const sensor::LidarRevolution& sweep = source->index.sweep(k);
@@ -175,23 +191,32 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
       source->sweep.push_back(k);
       previous = stamp;
     }
-    stats = source->index.stats();
+    const sensor::Vlp16PcapStats& stats = source->index.stats();
+    in.lidar_returns = stats.returns;
+    in.lidar_points = stats.points;
+    in.pcap_packets_skipped = stats.skipped();
+    in.pcap_gaps = stats.gaps;
     in.scans = Scans(std::move(stamps), [source](std::size_t k) { return source->make(k); });
   } else {
-    sensor::Vlp16PcapReader reader(day.files.lidar_pcap, pcap);
+    // Up front, each revolution made into its occupancy vector as it is read (the points are not kept).
     const auto pose_at = [&](double t) { return *odom_trajectory.at(t, filter::Extrapolation::kClamp); };
-    while (auto revolution = reader.next()) {
-      const double stamp = builder.reference_time(*revolution);
-      if (!keep(*revolution, stamp, previous)) continue;
-      in.scans.push_back(builder.build(*revolution, pose_at));
-      previous = stamp;
-    }
-    stats = reader.stats();
+    sensor::recording::LidarStats stats;
+    recording.read_revolutions(
+        pcap,
+        [&](sensor::LidarRevolution&& revolution) {
+          const double stamp = builder.reference_time(revolution);
+          if (!keep(revolution, stamp, previous)) return;
+          in.scans.push_back(builder.build(revolution, pose_at));
+          previous = stamp;
+        },
+        &stats);
+    in.lidar_returns = stats.returns;
+    in.lidar_points = stats.points;
+    in.pcap_packets_skipped = stats.packets_skipped;
+    in.pcap_gaps = stats.gaps;
+    if (!stats.per_point_time)
+      in.warnings.push_back("lidar: the point clouds have no per-point time: no motion compensation");
   }
-  in.lidar_returns = stats.returns;
-  in.lidar_points = stats.points;
-  in.pcap_packets_skipped = stats.skipped();
-  in.pcap_gaps = stats.gaps;
   if (in.pcap_gaps > 0)
     in.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", in.pcap_gaps));
   if (in.pcap_packets_skipped > 0)
@@ -200,8 +225,8 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
     in.warnings.push_back(
         fmt::format("lidar: {} sweeps older than the previous one skipped", in.scans_time_backwards));
   if (in.scans.empty())
-    throw InputError(
-        fmt::format("{}: no LiDAR revolution overlaps the odometry", day.files.lidar_pcap.string()));
+    throw InputError(fmt::format("{}: no LiDAR revolution overlaps the odometry",
+                                 recording.pcap ? recording.pcap->string() : where));
   in.odometry = std::move(odo.steps);
   in.decode_seconds = std::chrono::duration<double>(Clock::now() - t1).count();
   in.decode_cpu_seconds = process_cpu_seconds() - cpu1;

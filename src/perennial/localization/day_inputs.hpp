@@ -21,6 +21,10 @@
 #include "perennial/filter/trajectory.hpp"
 #include "perennial/localization/localizer_options.hpp"
 
+namespace perennial::sensor::recording {
+struct DriveRecording;
+}
+
 namespace perennial::localization {
 
 /// The occupancy vectors of a drive, time-ordered: their stamps known up front, each vector made on first
@@ -137,6 +141,13 @@ struct DecodeOptions {
   /// revolution is decoded while loading (the former way, for benchmarks and cross-checks).
   bool on_demand = true;
 };
+
+/// Reads and decodes a recorded drive (a day folder, a ROS bag, an MCAP file: sensor/recording/
+/// drive_recording.hpp). A day folder's revolutions are decoded on demand (decode.on_demand); a message
+/// recording's are read once, each made into its occupancy vector as it is read. Throws InputError naming
+/// the file on unreadable input.
+DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, const LocalizerOptions& options,
+                            const filter::GpsFusionOptions& ground_truth = {}, const DecodeOptions& decode = {});
 
 /// Reads and decodes a day folder. Throws InputError naming the file on unreadable input.
 DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,

@@ -19,6 +19,7 @@
 #include "perennial/map/tile_store.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
 
 namespace perennial::mapping {
 
@@ -100,19 +101,27 @@ filter::Trajectory read_pose_file(const std::filesystem::path& file) {
 }
 
 BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const std::filesystem::path& map_dir,
-                                  const BuildMapOptions& options_in) {
+                                  const BuildMapOptions& options) {
+  const auto t0 = Clock::now();
+  BuildMapReport r = build_map_from_recording(sensor::recording::open_drive_recording(day_dir), map_dir, options);
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording& recording,
+                                        const std::filesystem::path& map_dir, const BuildMapOptions& options_in) {
   const auto t0 = Clock::now();
   BuildMapOptions options = options_in;
   options.validate();
-  const sensor::DayDataset ds = sensor::load_day_dataset(day_dir);
-  const sensor::DayRecordings rec = sensor::load_day_recordings(ds);
-  const std::string where = day_dir.string();
+  const sensor::DayRecordings& rec = recording.streams;
+  const std::string where = recording.path.string();
   if (rec.wheel_speeds.empty())
-    throw InputError(
-        fmt::format("{}: no odometry: {} has no wheel-speed sample", where, ds.files.wheel_speeds.string()));
+    throw InputError(fmt::format("{}: no odometry: the recording has no wheel-speed sample", where));
   if (rec.imu.empty())
-    throw InputError(fmt::format("{}: no odometry: {} has no IMU sample (the yaw rate comes from the gyro)",
-                                 where, ds.files.imu.string()));
+    throw InputError(fmt::format("{}: no odometry: the recording has no IMU sample (the yaw rate comes from the gyro)",
+                                 where));
+  if (!recording.read_revolutions)
+    throw InputError(fmt::format("{}: no LiDAR stream ({}): nothing to build a map from", where, recording.format));
 
   BuildMapReport report;
   std::optional<filter::Trajectory> given;
@@ -127,15 +136,13 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
         }));
     if (usable == 0)
       throw InputError(
-          fmt::format("{}: no GPS fix: {} holds {} fixes, none {}; the map cannot be geo-referenced (give "
-                      "--poses FILE to build "
-                      "it from known poses)",
-                      where, ds.files.gps.string(), rec.gps.size(),
-                      options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
-    options.fusion.lever_arm_car = {ds.gps_antenna_car_m.x, ds.gps_antenna_car_m.y};
+          fmt::format("{}: no GPS fix: the recording holds {} fixes, none {}; the map cannot be geo-referenced "
+                      "(give --poses FILE to build it from known poses)",
+                      where, rec.gps.size(), options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
+    options.fusion.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
     try {
-      fused =
-          filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, ds.georeference(), options.fusion);
+      fused = filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, recording.georeference(),
+                                        options.fusion);
     } catch (const InputError& e) {
       throw InputError(fmt::format("{}: the odometry+GPS filter could not run: {}", where, e.what()));
     }
@@ -159,15 +166,16 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
   std::optional<map::TileStore> store;
   std::optional<map::TileCache> cache;
   if (!map_dir.empty()) {
-    store.emplace(map::TileStore::create(map_dir, map::MapMetadata{ds.georeference(), options.grid}));
+    store.emplace(map::TileStore::create(
+        map_dir, map::MapMetadata{recording.origin ? recording.georeference() : Georeference(), options.grid}));
     cache.emplace(*store, options.cache);
   } else {
     options.builder.project = false;
   }
-  options.builder.lever_arm_car = {ds.gps_antenna_car_m.x, ds.gps_antenna_car_m.y};
+  options.builder.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
   MapBuilder builder(cache ? &*cache : nullptr, options.builder);
   if (!given) {  // the RTK fixes themselves, for the elastic chain (chain_smoother.hpp)
-    const Georeference geo = ds.georeference();
+    const Georeference geo = recording.georeference();
     double last = -std::numeric_limits<double>::infinity();
     for (const sensor::GpsFix& f : rec.gps) {
       if (!usable_fix(f, options.fusion.rtk_only) || !(f.stamp > last)) continue;
@@ -179,18 +187,20 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
       builder.add_fix({f.stamp, {e.east, e.north}, std::max(s2, floor2) * k2});
     }
   }
-  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, ds.T_car_lidar.isometry());
-  sensor::Vlp16PcapReader reader(ds.files.lidar_pcap);
+  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, recording.T_car_lidar.isometry());
   const auto pose_at = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
-  const sensor::VehicleGeometry& v = ds.vehicle;
+  const sensor::VehicleGeometry& v = recording.vehicle;
   const double m = options.vehicle_margin_m;
   const double bx0 = -v.rear_overhang_m - m, bx1 = v.length_m - v.rear_overhang_m + m,
                by = 0.5 * v.width_m + m;
-  while (auto rev = reader.next()) {
+  bool enough = false;  // max_scans reached: the rest of the recording is read, not used
+  recording.read_revolutions(sensor::Vlp16PcapOptions{}, [&](sensor::LidarRevolution&& revolution) {
+    const sensor::LidarRevolution* rev = &revolution;
+    if (enough) return;
     ++report.revolutions;
     if (!rev->complete) {
       ++report.incomplete_revolutions;
-      continue;
+      return;
     }
     ScanInput in;
     in.scan = ov_builder.build(*rev, pose_at);
@@ -209,8 +219,8 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
       in.position_variance = variance_at(fused.trajectory, fused.position_variance, t);
     }
     builder.add(in);
-    if (options.max_scans > 0 && builder.report().scans >= options.max_scans) break;
-  }
+    enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
+  }, nullptr);
   builder.finish();
   report.builder = builder.report();
   report.poses = builder.frame_poses();

@@ -12,6 +12,10 @@
 #include "perennial/mapping/map_builder.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 
+namespace perennial::sensor::recording {
+struct DriveRecording;
+}
+
 namespace perennial::mapping {
 
 struct BuildMapOptions {
@@ -76,6 +80,11 @@ bool is_carmen_log(const std::filesystem::path& path);
 /// message on a day without GPS fix (unless poses are given) or without odometry.
 BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const std::filesystem::path& map_dir,
                                   const BuildMapOptions& options);
+
+/// Any recorded drive (a day folder, a ROS bag, an MCAP file) into `map_dir` (georeference from the
+/// recording's origin). The same errors.
+BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording& recording,
+                                        const std::filesystem::path& map_dir, const BuildMapOptions& options);
 
 /// A CARMEN log into `map_dir` (no GPS: the default georeference; the chain alone, or the given poses).
 /// With map_dir empty nothing is written (the chain's poses only, for the relations benchmark).

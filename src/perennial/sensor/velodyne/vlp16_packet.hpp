@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <span>
+#include <string_view>
 
 namespace perennial::sensor {
 
@@ -25,7 +26,7 @@ inline constexpr std::uint16_t kBlockFlag = 0xEEFF;    ///< bytes 0xFF 0xEE read
 inline constexpr std::size_t kTimestampOffset = 1200;  ///< uint32 LE, microseconds past the top of the hour
 inline constexpr std::size_t kReturnModeOffset = 1204;
 inline constexpr std::size_t kFactoryOffset = 1205;
-inline constexpr std::uint8_t kFactoryVlp16 = 0x22;
+inline constexpr std::uint8_t kFactoryVlp16 = 0x22;    ///< product id of the VLP-16 (and the Puck LITE)
 inline constexpr double kDistanceUnit_m = 0.002;       ///< 2 mm per distance count
 inline constexpr double kFiringPeriod_s = 2.304e-6;    ///< between two lasers of one sequence
 inline constexpr double kSequencePeriod_s = 55.296e-6; ///< between two firing sequences (16 firings + recharge)
@@ -34,6 +35,29 @@ inline constexpr double kMaxRange_m = 130.0;           ///< beyond this the sens
 /// Factory default vertical angles [deg] per laser id: interleaved, -15 (id 0) ... +15 (id 15).
 inline constexpr std::array<double, kLasers> kDefaultElevation_deg = {-15, 1, -13, 3, -11, 5, -9, 7,
                                                                      -7,  9, -5, 11, -3, 13, -1, 15};
+
+/// The Velodyne sensor a product id (factory byte, offset 1205) names, "" for an id not listed: the VLP-16
+/// manual's table of factory byte values (rev. E, 9.3.1.7), with 0xA1 for the VLS-128 as its later
+/// firmware and the Velodyne drivers (ROS velodyne, VeloView, nebula) have it (the manual lists 0x63).
+constexpr std::string_view model_name(std::uint8_t product_id) {
+  switch (product_id) {
+    case 0x21:
+      return "HDL-32E";
+    case 0x22:
+      return "VLP-16";
+    case 0x24:
+      return "Puck Hi-Res";
+    case 0x28:
+      return "VLP-32C";
+    case 0x31:
+      return "Velarray";
+    case 0x63:
+    case 0xA1:
+      return "VLS-128";
+    default:
+      return "";
+  }
+}
 
 /// Byte helpers: packets are little-endian whatever the host.
 inline std::uint16_t read_u16(const std::uint8_t* p) {

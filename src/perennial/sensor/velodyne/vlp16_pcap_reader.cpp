@@ -3,7 +3,11 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "perennial/core/error.hpp"
 
@@ -92,9 +96,14 @@ bool Vlp16PcapReader::read_packet() {
         skip(stats_.wrong_size, 0, "payload is not 1206 bytes (not a VLP-16 data packet)", *d);
         continue;
       case PacketStatus::kOtherModel: {
+        const std::uint8_t id = d->payload[vlp16::kFactoryOffset];
+        const std::string_view model = vlp16::model_name(id);
         skip(stats_.other_model, 1,
-             fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", d->payload[vlp16::kFactoryOffset]),
+             model.empty()
+                 ? fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", id)
+                 : fmt::format("factory byte 0x{:02x} is a Velodyne {}, not a VLP-16 (0x22)", id, model),
              *d);
+        ++stats_.other_models[id];
         continue;
       }
       case PacketStatus::kReturnModeMismatch:
@@ -143,12 +152,45 @@ std::optional<LidarRevolution> Vlp16PcapReader::next() {
     ready_next_ = 0;
     if (finished_) return std::nullopt;
     if (!read_packet()) {
+      if (stats_.data_packets == 0)
+        throw InputError(no_vlp16_data_message(file_, stats_, options_.data_port));
+      if (stats_.other_model > 0)  // the first was logged as it came; this is the count
+        spdlog::warn("{}: {} data packets of other sensor models skipped", file_.string(),
+                     stats_.other_model);
       assembler_.finish(ready_);
       finished_ = true;
     }
   }
   ++stats_.revolutions;
   return std::move(ready_[ready_next_++]);
+}
+
+std::string no_vlp16_data_message(const std::filesystem::path& file, const Vlp16PcapStats& s,
+                                  std::uint16_t data_port) {
+  const auto packets = [](std::size_t n) { return fmt::format("{} data packet{}", n, n == 1 ? "" : "s"); };
+  if (!s.other_models.empty()) {  // another sensor's recording: name it
+    std::vector<std::pair<std::uint8_t, std::size_t>> models(s.other_models.begin(), s.other_models.end());
+    std::stable_sort(models.begin(), models.end(),
+                     [](const auto& a, const auto& b) { return a.second > b.second; });
+    std::string found;  // the most packets first
+    for (const auto& [id, n] : models) {
+      const std::string_view model = vlp16::model_name(id);
+      found += fmt::format(
+          "{}{} of {} (factory byte 0x{:02x})", found.empty() ? "" : ", ", packets(n),
+          model.empty() ? std::string("an unknown model") : fmt::format("a Velodyne {}", model), id);
+    }
+    return fmt::format("{}: {}: perennial decodes VLP-16 packets only", file.string(), found);
+  }
+  if (s.skipped() > 0)
+    return fmt::format(
+        "{}: none of the {} UDP datagrams on port {} is a VLP-16 data packet ({} not 1206 bytes, {} "
+        "malformed)",
+        file.string(), s.skipped(), data_port, s.wrong_size, s.malformed);
+  if (s.records == 0) return fmt::format("{}: the capture holds no packets", file.string());
+  return fmt::format(
+      "{}: no VLP-16 data: no UDP datagram to port {} in its {} records ({} UDP to other ports, {} not "
+      "IPv4/UDP)",
+      file.string(), data_port, s.records, s.other_port, s.non_udp);
 }
 
 std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file,

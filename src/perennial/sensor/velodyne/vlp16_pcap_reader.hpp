@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,6 +64,8 @@ struct Vlp16PcapStats {
   std::size_t other_port = 0;    ///< UDP datagrams not for the data port (position packets, ...)
   std::size_t wrong_size = 0;
   std::size_t other_model = 0;
+  /// The other_model packets by product id (factory byte; vlp16::model_name() names it).
+  std::map<std::uint8_t, std::size_t> other_models;
   std::size_t malformed = 0;       ///< bad block flag, unknown return mode, timestamp past the hour
   std::size_t time_backwards = 0;  ///< packets older than (or as old as) the previous one
   std::size_t gaps = 0;            ///< jumps over max_gap_s
@@ -84,7 +87,9 @@ class Vlp16PcapReader {
   Vlp16PcapReader(const std::filesystem::path& file, const Vlp16PcapOptions& options = {});
 
   /// The next revolution (complete or not), std::nullopt at the end. Throws perennial::InputError with file
-  /// and packet number on a cut record, a return-mode mismatch, or (strict) any skipped packet.
+  /// and packet number on a cut record, a return-mode mismatch, or (strict) any skipped packet; and, at the
+  /// end, naming the file and what it holds instead, when it held no VLP-16 data packet at all (e.g. the
+  /// packets of another Velodyne model, see no_vlp16_data_message()).
   std::optional<LidarRevolution> next();
   [[nodiscard]] const Vlp16PcapStats& stats() const { return stats_; }
   /// The decoded data packets so far, in order (LidarRevolution::packets indexes them); empty unless
@@ -114,6 +119,12 @@ class Vlp16PcapReader {
   bool finished_ = false;
   unsigned warned_ = 0;  // bit per skip kind already logged
 };
+
+/// Why a recording that gave no VLP-16 data packet is unusable, in one line naming the file: "<file>: 1200
+/// data packets of a Velodyne HDL-32E (factory byte 0x21): perennial decodes VLP-16 packets only", or the
+/// datagrams on the data port that were not VLP-16 data, or that there were none.
+std::string no_vlp16_data_message(const std::filesystem::path& file, const Vlp16PcapStats& stats,
+                                  std::uint16_t data_port);
 
 /// Reads a whole recording into memory (small files, tests); `stats` receives the counters when given.
 std::vector<LidarRevolution> read_vlp16_pcap(const std::filesystem::path& file,

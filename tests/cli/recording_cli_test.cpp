@@ -1,0 +1,153 @@
+// Recordings made by ROS systems through the command line: a simulated day written as a ROS 1 bag and as
+// an MCAP file localizes and builds a map like its day folder (the same trajectory within 1 mm); the real
+// Husky bag runs through groundtruth; inspect lists what a recording holds; bad inputs are one-line errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "../map/test_map_dir.hpp"
+#include "perennial/evaluation/tum.hpp"
+#include "run_cli.hpp"
+#include "simulated_truth_map.hpp"
+
+namespace perennial::testing {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kData(PERENNIAL_SHARED_DATA_DIR);
+
+/// Largest position difference between two trajectories of the same stamps (inf if they differ in size).
+double max_difference(const fs::path& a, const fs::path& b) {
+  const auto pa = evaluation::read_tum_file(a), pb = evaluation::read_tum_file(b);
+  if (pa.size() != pb.size() || pa.empty()) return INFINITY;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < pa.size(); ++i) {
+    if (std::abs(pa[i].stamp - pb[i].stamp) > 1e-6) return INFINITY;
+    worst = std::max(worst, std::hypot(pa[i].pose.x - pb[i].pose.x, pa[i].pose.y - pb[i].pose.y));
+  }
+  return worst;
+}
+
+class SimulatedDayAsBags : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new TempDir("bags");
+    simulate_with_truth_map(root_->path, 2, 150, true);
+    for (const char* ext : {"bag", "mcap"}) {
+      const auto r = run_cli("export --dataset " + day2().string() + " --out " + (root_->path / ("day2." + std::string(ext))).string());
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+    }
+  }
+  static void TearDownTestSuite() {
+    delete root_;
+    root_ = nullptr;
+  }
+  static fs::path day2() { return root_->path / "sim" / "day-02"; }
+  static fs::path path(const std::string& name) { return root_->path / name; }
+  /// Localizes `input` on a fresh copy of the day-1 map (masked update) into run_<name>.
+  static CliResult localize(const fs::path& input, const std::string& name, const std::string& extra = "") {
+    const fs::path map = path("map_" + name);
+    fs::remove_all(map);
+    fs::copy(path("map"), map, fs::copy_options::recursive);
+    return run_cli("localize --map " + map.string() + " --dataset " + input.string() + " --update masked --out " +
+                   path("run_" + name).string() + " " + extra);
+  }
+  static TempDir* root_;
+};
+TempDir* SimulatedDayAsBags::root_ = nullptr;
+
+TEST_F(SimulatedDayAsBags, LocalizesTheSameFromTheDayFolderTheBagAndTheMcap) {
+  for (const char* name : {"folder", "bag", "mcap"}) {
+    const fs::path input = std::string(name) == "folder" ? day2() : path(std::string("day2.") + name);
+    const auto r = localize(input, name);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("truth: simulator"), std::string::npos) << r.output;
+  }
+  const double bag = max_difference(path("run_folder/trajectory.tum"), path("run_bag/trajectory.tum"));
+  const double mcap = max_difference(path("run_folder/trajectory.tum"), path("run_mcap/trajectory.tum"));
+  std::printf("[ round trip ] max trajectory difference: bag %.2e m, mcap %.2e m\n", bag, mcap);
+  EXPECT_LT(bag, 1e-3);
+  EXPECT_LT(mcap, 1e-3);
+}
+
+TEST_F(SimulatedDayAsBags, BuildsTheSameMapFromTheBag) {
+  for (const char* name : {"folder", "bag"}) {
+    const fs::path input = std::string(name) == "folder" ? day2() : path("day2.bag");
+    const auto r = run_cli("build-map --dataset " + input.string() + " --out " + path(std::string("built_") + name).string() +
+                           " --trajectory-out " + path(std::string("built_") + name + ".tum").string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("frame pose error vs truth"), std::string::npos) << r.output;
+  }
+  EXPECT_LT(max_difference(path("built_folder.tum"), path("built_bag.tum")), 1e-3);
+}
+
+TEST_F(SimulatedDayAsBags, InspectListsTopicsAndTheStreamsUsed) {
+  const auto r = run_cli("inspect " + path("day2.mcap").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* s : {"MCAP", "/velodyne_packets", "velodyne_msgs/VelodyneScan", "/odom", "/imu/data", "/gps/fix",
+                        "/ground_truth", "/tf_static", "perennial would use"})
+    EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
+}
+
+TEST_F(SimulatedDayAsBags, OptionsThatDoNotApplyAreRefused) {
+  auto r = localize(day2(), "refused", "--lidar-topic /velodyne_packets");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("bags"), std::string::npos) << r.output;
+  r = localize(path("day2.bag"), "refused2", "--lidar-topic /nothing");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no such topic"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("/velodyne_packets"), std::string::npos) << "lists the topics: " << r.output;
+  r = localize(path("day2.bag"), "refused3", "--matcher index");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("CARMEN logs only"), std::string::npos) << r.output;
+}
+
+TEST(HuskyBag, GroundTruthFusesWheelOdometryImuAndGnss) {
+  const fs::path bag = kData / "rosbag" / "robot_localization_test1.bag";
+  if (!fs::exists(bag)) GTEST_SKIP() << "real bag missing: " << bag;
+  TempDir dir("husky");
+  // SBAS fixes, no RTK: refused unless asked.
+  auto r = run_cli("groundtruth --dataset " + bag.string() + " --out " + (dir.path / "gt.tum").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--any-fix"), std::string::npos) << r.output;
+  r = run_cli("groundtruth --dataset " + bag.string() + " --any-fix --out " + (dir.path / "gt.tum").string());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::printf("%s", r.output.c_str());
+  const auto poses = evaluation::read_tum_file(dir.path / "gt.tum");
+  ASSERT_GT(poses.size(), 3000u);
+  EXPECT_NEAR(poses.back().stamp - poses.front().stamp, 395.0, 10.0);
+  // localize and build-map need a LiDAR: a clear refusal.
+  r = run_cli("build-map --dataset " + bag.string() + " --out " + (dir.path / "map").string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no LiDAR"), std::string::npos) << r.output;
+}
+
+TEST(RecordingInputs, UnknownOrCorruptFilesAreOneLineErrors) {
+  TempDir dir("badrec");
+  const fs::path junk = dir.path / "junk.bag";
+  std::ofstream(junk) << "not a bag at all\n";
+  auto r = run_cli("inspect " + junk.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("junk.bag"), std::string::npos) << r.output;
+  const fs::path txt = dir.path / "notes.txt";
+  std::ofstream(txt) << "hello\n";
+  r = run_cli("groundtruth --dataset " + txt.string());
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("not a drive perennial reads"), std::string::npos) << r.output;
+}
+
+TEST(RecordingInputs, InspectsTheRealRosbag2Containers) {
+  const fs::path dir = kData / "rosbag2";
+  if (!fs::exists(dir / "containers" / "talker.mcap")) GTEST_SKIP() << "real rosbag2 files missing";
+  for (const fs::path& f : {dir / "containers" / "talker.mcap", dir / "containers" / "topics_and_services.db3",
+                           dir / "containers" / "topics_and_services.mcap", dir / "nebula_vlp16"}) {
+    const auto r = run_cli("inspect " + f.string());
+    EXPECT_EQ(r.exit_code, 0) << f << "\n" << r.output;
+    EXPECT_NE(r.output.find("topics:"), std::string::npos) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace perennial::testing
