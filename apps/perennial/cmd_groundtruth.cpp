@@ -3,7 +3,9 @@
 // recorded drive: a day folder, a ROS bag, an MCAP file.
 #include <fmt/format.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
+#include <optional>
 
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
@@ -57,7 +59,7 @@ void run(const GroundTruthArgs& a) {
   for (const auto& w : drive.warnings) fmt::print("warning: {}\n", w);
   fmt::print("odometry scale {:.5f}, gyro bias {:.2e} rad/s (estimated)\n", r.final_speed_scale, r.final_gyro_bias);
 
-  // The fused path against the fixes it used and against the odometry alone (from the same start).
+  // The fused path against the fixes (the antennas) and against the odometry alone.
   const Georeference geo = drive.georeference();
   std::vector<double> to_fix;
   for (const sensor::GpsFix& f : s.gps) {
@@ -75,26 +77,47 @@ void run(const GroundTruthArgs& a) {
   for (std::size_t i = 1; i < fp.size(); ++i)
     length += std::hypot(fp[i].pose.x - fp[i - 1].pose.x, fp[i].pose.y - fp[i - 1].pose.y);
   const double fused_return = std::hypot(fp.back().pose.x - fp.front().pose.x, fp.back().pose.y - fp.front().pose.y);
-  const filter::OdometryResult odo = filter::integrate_odometry(s.wheel_speeds, s.imu, o.odometry, fp.front().pose);
-  std::vector<double> odo_vs_fused;
-  const filter::Trajectory odom(odo.poses);
-  // The odometry alone, started at the fused pose of its first stamp (its frame is arbitrary otherwise).
-  std::optional<Pose2> shift;
-  for (const auto& p : fp)
-    if (const auto q = odom.at(p.stamp)) {
-      if (!shift) shift = Pose2{p.pose.x - q->x, p.pose.y - q->y, 0.0};
-      odo_vs_fused.push_back(std::hypot(q->x + shift->x - p.pose.x, q->y + shift->y - p.pose.y));
-    }
   const auto fix = evaluation::summarize(to_fix);
   fmt::print("fused vs GNSS fixes ({}): mean {:.3f} m, rms {:.3f} m, max {:.3f} m\n", fix.count, fix.mean, fix.rms,
              fix.max);
-  if (!odo_vs_fused.empty()) {
-    const auto d = evaluation::summarize(odo_vs_fused);
-    fmt::print("odometry alone vs fused: mean {:.3f} m, max {:.3f} m, at the end {:.3f} m\n", d.mean, d.max,
-               odo_vs_fused.back());
+  // The odometry alone, rigidly aligned on the fused path (best rotation and translation, least squares):
+  // what the fixes corrected, whatever the start heading. Its return to start needs no alignment.
+  const filter::OdometryResult odo = filter::integrate_odometry(s.wheel_speeds, s.imu, o.odometry);
+  const filter::Trajectory odom(odo.poses);
+  std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>> pairs;  // (odometry, fused)
+  for (const auto& p : fp)
+    if (const auto q = odom.at(p.stamp)) pairs.push_back({{q->x, q->y}, {p.pose.x, p.pose.y}});
+  const auto fix_ends = [&] {
+    std::optional<EnuPoint> first, last;
+    for (const sensor::GpsFix& f : s.gps) {
+      if (f.quality == sensor::GpsFix::Quality::kNone) continue;
+      const EnuPoint e = geo.to_local({f.latitude_deg, f.longitude_deg, f.altitude_m});
+      if (!first) first = e;
+      last = e;
+    }
+    return first ? std::hypot(last->east - first->east, last->north - first->north) : 0.0;
+  };
+  if (pairs.size() >= 2) {
+    Eigen::Vector2d mq = Eigen::Vector2d::Zero(), mp = Eigen::Vector2d::Zero();
+    for (const auto& [q, p] : pairs) mq += q, mp += p;
+    mq /= static_cast<double>(pairs.size());
+    mp /= static_cast<double>(pairs.size());
+    double sc = 0.0, ss = 0.0;  // the 2D Procrustes rotation
+    for (const auto& [q, p] : pairs) {
+      const Eigen::Vector2d a = q - mq, b = p - mp;
+      sc += a.dot(b);
+      ss += a.x() * b.y() - a.y() * b.x();
+    }
+    const Eigen::Rotation2Dd R(std::atan2(ss, sc));
+    std::vector<double> d;
+    for (const auto& [q, p] : pairs) d.push_back((R * (q - mq) + mp - p).norm());
+    const auto e = evaluation::summarize(d);
+    const auto& oq = odo.poses;
+    fmt::print("odometry alone vs fused (rigidly aligned): rms {:.3f} m, max {:.3f} m\n", e.rms, e.max);
+    fmt::print("path {:.1f} m over {:.1f} s; end to start: fused {:.3f} m, odometry alone {:.3f} m, GNSS fixes {:.3f} m\n",
+               length, fp.back().stamp - fp.front().stamp, fused_return,
+               std::hypot(oq.back().pose.x - oq.front().pose.x, oq.back().pose.y - oq.front().pose.y), fix_ends());
   }
-  fmt::print("path {:.1f} m over {:.1f} s; end to start {:.3f} m (fused)\n", length,
-             fp.back().stamp - fp.front().stamp, fused_return);
   if (!s.true_pose.empty()) {
     std::vector<filter::TimedPose> truth;
     for (const auto& p : s.true_pose)

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 
 #include "../map/test_map_dir.hpp"
 #include "perennial/evaluation/tum.hpp"
@@ -33,19 +34,23 @@ double max_difference(const fs::path& a, const fs::path& b) {
 class SimulatedDayAsBags : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    root_ = new TempDir("bags");
-    simulate_with_truth_map(root_->path, 2, 150, true);
+    // No current test here (fresh_temp_dir names the folder after it): a folder of the suite's own.
+    root_ = new fs::path(fs::temp_directory_path() / ("perennial_bags_" + std::to_string(std::random_device{}())));
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+    simulate_with_truth_map((*root_), 2, 150, true);
     for (const char* ext : {"bag", "mcap"}) {
-      const auto r = run_cli("export --dataset " + day2().string() + " --out " + (root_->path / ("day2." + std::string(ext))).string());
+      const auto r = run_cli("export --dataset " + day2().string() + " --out " + ((*root_) / ("day2." + std::string(ext))).string());
       ASSERT_EQ(r.exit_code, 0) << r.output;
     }
   }
   static void TearDownTestSuite() {
+    fs::remove_all(*root_);
     delete root_;
     root_ = nullptr;
   }
-  static fs::path day2() { return root_->path / "sim" / "day-02"; }
-  static fs::path path(const std::string& name) { return root_->path / name; }
+  static fs::path day2() { return (*root_) / "sim" / "day-02"; }
+  static fs::path path(const std::string& name) { return (*root_) / name; }
   /// Localizes `input` on a fresh copy of the day-1 map (masked update) into run_<name>.
   static CliResult localize(const fs::path& input, const std::string& name, const std::string& extra = "") {
     const fs::path map = path("map_" + name);
@@ -54,9 +59,9 @@ class SimulatedDayAsBags : public ::testing::Test {
     return run_cli("localize --map " + map.string() + " --dataset " + input.string() + " --update masked --out " +
                    path("run_" + name).string() + " " + extra);
   }
-  static TempDir* root_;
+  static fs::path* root_;
 };
-TempDir* SimulatedDayAsBags::root_ = nullptr;
+fs::path* SimulatedDayAsBags::root_ = nullptr;
 
 TEST_F(SimulatedDayAsBags, LocalizesTheSameFromTheDayFolderTheBagAndTheMcap) {
   for (const char* name : {"folder", "bag", "mcap"}) {

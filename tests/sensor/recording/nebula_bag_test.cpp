@@ -45,8 +45,7 @@ TEST(NebulaBag, DecodesToThePcapsRevolutionsAndTheReferenceCloud) {
   std::size_t packets = 0;
   log->read({}, [&](const Message& m) {
     for (const VelodynePacket& p : decode_velodyne_scan(m.data, m.topic->serialization).packets) {
-      stream.add(p.data, p.stamp.seconds(), from_bag);
-      ++packets;
+      stream.add(p.data, p.stamp.seconds(), ++packets, from_bag);
     }
   });
   stream.finish(from_bag);

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <map>
 
@@ -173,7 +174,8 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
       truth_order(where + ":" + c.truth);
   StaticTransforms tf;
   std::vector<ImuSample> yaw_rates_from_odometry;
-  std::string gnss_frame;
+  std::string gnss_frame, imu_frame;
+  std::vector<std::optional<Eigen::Quaterniond>> imu_orientation;
   std::optional<GeoPoint> recorded_origin;
   std::size_t skipped_not_finite = 0;
   log->read(topics, [&](const Message& m) {
@@ -200,7 +202,14 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
         ++skipped_not_finite;
         return;
       }
+      if (imu_frame.empty()) imu_frame = i.header.frame_id;
       r.streams.imu.push_back({t, i.angular_velocity.x, i.angular_velocity.y, i.angular_velocity.z});
+      // The IMU's own orientation estimate (sensor_msgs/Imu: covariance[0] = -1 when there is none).
+      const Quaternion& q = i.orientation;
+      const double n = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+      imu_orientation.push_back(i.orientation_covariance[0] >= 0.0 && std::abs(n - 1.0) < 1e-3
+                                    ? std::optional<Eigen::Quaterniond>(Eigen::Quaterniond(q.w, q.x, q.y, q.z))
+                                    : std::nullopt);
     } else if (name == c.gnss) {
       const NavSatFix f = decode_nav_sat_fix(m.data, s);
       const double t = f.header.stamp.seconds();
@@ -237,6 +246,7 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
   });
   if (r.streams.wheel_speeds.empty())
     throw InputError(fmt::format("{}:{}: no odometry message with a finite twist", where, c.odometry));
+  const bool yaw_rates_from_imu_odometry = r.streams.imu.empty();
   if (r.streams.imu.empty()) {
     // No gyro: the odometry's own yaw rate stands in (a wheel odometry's is poorer than a gyro's).
     r.streams.imu = std::move(yaw_rates_from_odometry);
@@ -273,8 +283,44 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
           options.base_frame, what, frame));
     };
     if (const auto T = resolve(lidar_frame, "LiDAR")) r.T_car_lidar = extrinsics_of(*T);
-    if (const auto T = resolve(gnss_frame, "GNSS"); T)
-      r.gps_antenna_car_m = {T->translation().x(), T->translation().y(), T->translation().z()};
+    // The gyro in the car frame: the IMU's mount from /tf_static; else, when the IMU reports its
+    // orientation, the rate about the vertical (the yaw rate of a car on level ground); else as recorded.
+    if (!imu_frame.empty() && r.streams_used.imu.size() > 0 && !yaw_rates_from_imu_odometry) {
+      if (const auto T = tf.lookup(options.base_frame, imu_frame)) {
+        r.T_car_imu = extrinsics_of(*T);
+        for (ImuSample& g : r.streams.imu) {
+          const Eigen::Vector3d w = T->linear() * Eigen::Vector3d(g.gyro_x, g.gyro_y, g.gyro_z);
+          g = {g.stamp, w.x(), w.y(), w.z()};
+        }
+      } else if (imu_frame != options.base_frame) {
+        const bool oriented = std::all_of(imu_orientation.begin(), imu_orientation.end(),
+                                          [](const auto& q) { return q.has_value(); });
+        if (oriented) {
+          for (std::size_t k = 0; k < r.streams.imu.size(); ++k) {
+            ImuSample& g = r.streams.imu[k];
+            const Eigen::Vector3d w = *imu_orientation[k] * Eigen::Vector3d(g.gyro_x, g.gyro_y, g.gyro_z);
+            g.gyro_z = w.z();  // the vertical rate; x and y stay the sensor's
+          }
+          r.warnings.push_back(fmt::format("no /tf_static transform from {} to the IMU frame '{}': the yaw rate is the "
+                                           "gyro's rate about the vertical of the IMU's own orientation",
+                                           options.base_frame, imu_frame));
+        } else {
+          r.warnings.push_back(fmt::format("no /tf_static transform from {} to the IMU frame '{}' and no orientation: "
+                                           "the gyro's z axis is taken as the car's",
+                                           options.base_frame, imu_frame));
+        }
+      }
+    }
+    // The antenna's lever arm matters less than the LiDAR's mount (centimetres against the height band):
+    // without a transform it is taken at the car origin, with a warning.
+    if (!gnss_frame.empty()) {
+      if (const auto T = tf.lookup(options.base_frame, gnss_frame))
+        r.gps_antenna_car_m = {T->translation().x(), T->translation().y(), T->translation().z()};
+      else if (gnss_frame != options.base_frame)
+        r.warnings.push_back(fmt::format("no /tf_static transform from {} to the GNSS frame '{}': the antenna is taken "
+                                         "at the car origin (give --calibration FILE)",
+                                         options.base_frame, gnss_frame));
+    }
   }
 
   // The georeference: given (a map's), else the recording's own, else the first usable fix.
@@ -300,12 +346,12 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
       std::vector<LidarRevolution> done;
       std::optional<Vlp16PacketStream> stream;
       if (packets) stream.emplace(lidar_where, decode);
-      std::size_t index = 0;
+      std::size_t index = 0, packet_number = 0;
       log->read({lidar}, [&](const Message& m) {
         ++st.messages;
         if (packets) {
           const VelodyneScan scan = decode_velodyne_scan(m.data, m.topic->serialization);
-          for (const VelodynePacket& p : scan.packets) stream->add(p.data, p.stamp.seconds(), done);
+          for (const VelodynePacket& p : scan.packets) stream->add(p.data, p.stamp.seconds(), ++packet_number, done);
         } else {
           PointCloudRevolution pc = point_cloud_revolution(decode_point_cloud2(m.data, m.topic->serialization));
           if (!pc.per_point_time) st.per_point_time = false;
@@ -327,11 +373,12 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
           on_revolution(std::move(rev));
         }
         const Vlp16PcapStats& s = stream->stats();
-        if (s.data_packets == 0 && s.records > 0)
-          throw InputError(fmt::format("{}: {} packets, none a VLP-16 data packet{}", lidar_where, s.records,
-                                       stream->other_model_byte() != 0
-                                           ? fmt::format(" (factory byte 0x{:02x})", stream->other_model_byte())
-                                           : ""));
+        if (s.data_packets == 0 && !s.other_models.empty())
+          throw InputError(no_vlp16_data_message(lidar_where, s, vlp16::kDataPort));
+        if (s.data_packets == 0 && packet_number > 0)
+          throw InputError(fmt::format("{}: none of its {} packets is a VLP-16 data packet ({} not 1206 bytes, {} "
+                                       "malformed)",
+                                       lidar_where, packet_number, s.wrong_size, s.malformed));
         st.packets_skipped = s.skipped();
         st.gaps = s.gaps;
         st.returns = s.returns;
