@@ -7,6 +7,7 @@
 #include <set>
 
 #include "command_registry.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/tum.hpp"
 #include "perennial/localization/day_inputs.hpp"
@@ -51,7 +52,11 @@ void run_learn(const LearnArgs& a) {
   map::StationarityMap stats = map::StationarityMap::open(store);
   const localization::LocalizerOptions decode;  // the occupancy vectors the localizer would see
   for (std::size_t j = 0; j < a.days.size(); ++j) {
-    const localization::DayInputs in = localization::load_day_inputs(a.days[j], decode);
+    // A bag's fixes are placed in the map's frame (its georeference); a day folder has its own.
+    sensor::recording::RecordingOptions ro;
+    if (sensor::recording::is_message_recording(a.days[j])) ro.origin = store.metadata().georeference.origin();
+    const localization::DayInputs in =
+        localization::load_drive_inputs(sensor::recording::open_drive_recording(a.days[j], ro), decode);
     if (in.scans.empty()) throw InputError(fmt::format("{}: no LiDAR revolution", a.days[j]));
     // A day is known by its folder name and first scan time: the same drive is never counted twice.
     const std::string id = fmt::format("{}@{:.3f}", in.name, in.scans.front().stamp);
@@ -151,7 +156,7 @@ const RegisterCommand kRegister([](CLI::App& app) {
       "Learn each cell's stationarity from day folders (statistics kept in MAP/stationarity) and rewrite the "
       "mask tiles from it: cells occupied on nearly every day they are seen become fixed");
   learn->add_option("MAP", learn_args->map_dir, "Map folder (with map.yaml)")->required();
-  learn->add_option("DAY", learn_args->days, "Day folders (pcap, CAN, IMU, GPS)")
+  learn->add_option("DAY", learn_args->days, "Day folders (pcap, CAN, IMU, GPS) or ROS bags / MCAP files")
       ->required()
       ->check(CLI::ExistingDirectory);
   learn

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -63,7 +64,7 @@ class SimulatedDayAsBags : public ::testing::Test {
 };
 fs::path* SimulatedDayAsBags::root_ = nullptr;
 
-TEST_F(SimulatedDayAsBags, LocalizesTheSameFromTheDayFolderTheBagAndTheMcap) {
+TEST_F(SimulatedDayAsBags, LocalizeAndBuildMapGiveTheDayFoldersResults) {
   for (const char* name : {"folder", "bag", "mcap"}) {
     const fs::path input = std::string(name) == "folder" ? day2() : path(std::string("day2.") + name);
     const auto r = localize(input, name);
@@ -75,38 +76,36 @@ TEST_F(SimulatedDayAsBags, LocalizesTheSameFromTheDayFolderTheBagAndTheMcap) {
   std::printf("[ round trip ] max trajectory difference: bag %.2e m, mcap %.2e m\n", bag, mcap);
   EXPECT_LT(bag, 1e-3);
   EXPECT_LT(mcap, 1e-3);
-}
 
-TEST_F(SimulatedDayAsBags, BuildsTheSameMapFromTheBag) {
-  for (const char* name : {"folder", "bag"}) {
-    const fs::path input = std::string(name) == "folder" ? day2() : path("day2.bag");
-    const auto r = run_cli("build-map --dataset " + input.string() + " --out " + path(std::string("built_") + name).string() +
-                           " --trajectory-out " + path(std::string("built_") + name + ".tum").string());
-    ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_NE(r.output.find("frame pose error vs truth"), std::string::npos) << r.output;
-  }
-  EXPECT_LT(max_difference(path("built_folder.tum"), path("built_bag.tum")), 1e-3);
-}
-
-TEST_F(SimulatedDayAsBags, InspectListsTopicsAndTheStreamsUsed) {
+  // inspect lists the topics and the streams perennial uses.
   const auto r = run_cli("inspect " + path("day2.mcap").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* s : {"MCAP", "/velodyne_packets", "velodyne_msgs/VelodyneScan", "/odom", "/imu/data", "/gps/fix",
-                        "/ground_truth", "/tf_static", "perennial would use"})
+                        "/ground_truth", "/tf_static", "/local_origin", "perennial would use"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
-}
 
-TEST_F(SimulatedDayAsBags, OptionsThatDoNotApplyAreRefused) {
-  auto r = localize(day2(), "refused", "--lidar-topic /velodyne_packets");
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("bags"), std::string::npos) << r.output;
-  r = localize(path("day2.bag"), "refused2", "--lidar-topic /nothing");
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("no such topic"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("/velodyne_packets"), std::string::npos) << "lists the topics: " << r.output;
-  r = localize(path("day2.bag"), "refused3", "--matcher index");
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.output.find("CARMEN logs only"), std::string::npos) << r.output;
+  // Options that do not apply to an input are refused.
+  auto e = localize(day2(), "refused", "--lidar-topic /velodyne_packets");
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.output.find("bags"), std::string::npos) << e.output;
+  e = localize(path("day2.bag"), "refused2", "--lidar-topic /nothing");
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.output.find("no such topic"), std::string::npos) << e.output;
+  EXPECT_NE(e.output.find("/velodyne_packets"), std::string::npos) << "lists the topics: " << e.output;
+  e = localize(path("day2.bag"), "refused3", "--matcher index");
+  EXPECT_NE(e.exit_code, 0);
+  EXPECT_NE(e.output.find("CARMEN logs only"), std::string::npos) << e.output;
+
+  // The map built from the bag is the map built from the folder.
+  if (std::getenv("PERENNIAL_SANITIZED")) return;  // two matched map builds (~15 s in release)
+  for (const char* name : {"folder", "bag"}) {
+    const fs::path input = std::string(name) == "folder" ? day2() : path("day2.bag");
+    const auto b = run_cli("build-map --dataset " + input.string() + " --out " + path(std::string("built_") + name).string() +
+                           " --trajectory-out " + path(std::string("built_") + name + ".tum").string());
+    ASSERT_EQ(b.exit_code, 0) << b.output;
+    EXPECT_NE(b.output.find("frame pose error vs truth"), std::string::npos) << b.output;
+  }
+  EXPECT_LT(max_difference(path("built_folder.tum"), path("built_bag.tum")), 1e-3);
 }
 
 TEST(HuskyBag, GroundTruthFusesWheelOdometryImuAndGnss) {
