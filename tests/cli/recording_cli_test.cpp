@@ -44,6 +44,10 @@ class SimulatedDayAsBags : public ::testing::Test {
       const auto r = run_cli("export --dataset " + day2().string() + " --out " + ((*root_) / ("day2." + std::string(ext))).string());
       ASSERT_EQ(r.exit_code, 0) << r.output;
     }
+    // Any spinning LiDAR: the decoded returns as PointCloud2 (x y z intensity ring time), not packets.
+    const auto r = run_cli("export --lidar points --dataset " + day2().string() + " --out " +
+                           ((*root_) / "day2_points.mcap").string());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
   }
   static void TearDownTestSuite() {
     fs::remove_all(*root_);
@@ -65,17 +69,21 @@ class SimulatedDayAsBags : public ::testing::Test {
 fs::path* SimulatedDayAsBags::root_ = nullptr;
 
 TEST_F(SimulatedDayAsBags, LocalizeAndBuildMapGiveTheDayFoldersResults) {
-  for (const char* name : {"folder", "bag", "mcap"}) {
-    const fs::path input = std::string(name) == "folder" ? day2() : path(std::string("day2.") + name);
+  for (const char* name : {"folder", "bag", "mcap", "points"}) {
+    const std::string n = name;
+    const fs::path input = n == "folder" ? day2() : n == "points" ? path("day2_points.mcap") : path("day2." + n);
     const auto r = localize(input, name);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("truth: simulator"), std::string::npos) << r.output;
   }
   const double bag = max_difference(path("run_folder/trajectory.tum"), path("run_bag/trajectory.tum"));
   const double mcap = max_difference(path("run_folder/trajectory.tum"), path("run_mcap/trajectory.tum"));
-  std::printf("[ round trip ] max trajectory difference: bag %.2e m, mcap %.2e m\n", bag, mcap);
+  const double points = max_difference(path("run_folder/trajectory.tum"), path("run_points/trajectory.tum"));
+  std::printf("[ round trip ] max trajectory difference: bag %.2e m, mcap %.2e m, point clouds %.2e m\n", bag,
+              mcap, points);
   EXPECT_LT(bag, 1e-3);
   EXPECT_LT(mcap, 1e-3);
+  EXPECT_LT(points, 1e-3);
 
   // inspect lists the topics and the streams perennial uses.
   const auto r = run_cli("inspect " + path("day2.mcap").string());
