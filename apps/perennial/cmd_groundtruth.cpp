@@ -104,9 +104,9 @@ void run(const GroundTruthArgs& a) {
     mp /= static_cast<double>(pairs.size());
     double sc = 0.0, ss = 0.0;  // the 2D Procrustes rotation
     for (const auto& [q, p] : pairs) {
-      const Eigen::Vector2d a = q - mq, b = p - mp;
-      sc += a.dot(b);
-      ss += a.x() * b.y() - a.y() * b.x();
+      const Eigen::Vector2d u = q - mq, v = p - mp;
+      sc += u.dot(v);
+      ss += u.x() * v.y() - u.y() * v.x();
     }
     const Eigen::Rotation2Dd R(std::atan2(ss, sc));
     std::vector<double> d;

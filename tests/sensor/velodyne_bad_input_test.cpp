@@ -52,22 +52,74 @@ TEST(VelodyneBadInput, MissingFileNamesIt) {
   EXPECT_TRUE(contains(msg, "/nonexistent/perennial.pcap")) << msg;
 }
 
-TEST(VelodyneBadInput, TruncatedRecordNamesFileAndPacket) {
+// A recorder killed mid-write leaves the file cut inside its last record: every complete record is used
+// (PcapUdpReader warns, naming file and record). A record claiming an impossible length is corruption.
+TEST(VelodyneBadInput, CutInsideTheLastRecordKeepsTheCompleteRecords) {
   const auto file = temp_path("truncated.pcap");
   {
     UdpPcapWriter w(file);
     for (int k = 0; k < 3; ++k) w.write(spin_time(k), spin_packet(k));
   }
+  const std::uintmax_t record = (std::filesystem::file_size(file) - 24) / 3;  // bytes per record
   std::filesystem::resize_file(file, std::filesystem::file_size(file) - 500);  // cut inside record 3
+  EXPECT_EQ(read_error(file), "");
+  Vlp16PcapReader reader(file);
+  while (reader.next()) {
+  }
+  EXPECT_EQ(reader.stats().data_packets, 2u);
+  EXPECT_EQ(reader.stats().records, 2u);
+  std::filesystem::resize_file(file, 24 + record + 8);  // cut inside record 2's header
+  Vlp16PcapStats stats;
+  read_vlp16_pcap(file, {}, &stats);
+  EXPECT_EQ(stats.data_packets, 1u);
+  std::filesystem::remove(file);
+}
+
+TEST(VelodyneBadInput, ImpossibleRecordLengthNamesFileAndPacket) {
+  const auto file = temp_path("badlength.pcap");
+  {
+    UdpPcapWriter w(file);
+    for (int k = 0; k < 3; ++k) w.write(spin_time(k), spin_packet(k));
+  }
+  const std::uintmax_t record = (std::filesystem::file_size(file) - 24) / 3;  // bytes per record
+  {
+    std::fstream f(file, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(24 + record + 8));  // record 2's captured length
+    const unsigned char huge[4] = {0xff, 0xff, 0xff, 0x7f};
+    f.write(reinterpret_cast<const char*>(huge), 4);
+  }
   const std::string msg = read_error(file);
   EXPECT_TRUE(contains(msg, file.string())) << msg;
-  EXPECT_TRUE(contains(msg, "packet 3")) << msg;
-  EXPECT_TRUE(contains(msg, "truncated")) << msg;
-  // The streaming reader delivers what came before the cut, then throws.
-  Vlp16PcapReader reader(file);
-  EXPECT_THROW(while (reader.next()) {}, InputError);
-  EXPECT_EQ(reader.stats().data_packets, 2u);
+  EXPECT_TRUE(contains(msg, "packet 2")) << msg;
   std::filesystem::remove(file);
+}
+
+// A record time off by hours (a packet far in the future, then normal ones): the odd packet is skipped, the
+// drive goes on. Before, every later packet "went back in time" and was dropped.
+TEST(VelodyneBadInput, OneCorruptRecordTimeSkipsOnlyThatPacket) {
+  const auto file = temp_path("future.pcap");
+  {
+    UdpPcapWriter w(file);
+    for (int k = 0; k < 200; ++k) w.write(k == 50 ? spin_time(k) + 86400.0 * 365 : spin_time(k), spin_packet(k));
+  }
+  Vlp16PcapStats stats;
+  const auto revs = read_vlp16_pcap(file, {}, &stats);
+  EXPECT_EQ(stats.data_packets, 199u);
+  EXPECT_EQ(stats.malformed, 1u);
+  EXPECT_EQ(stats.time_backwards, 0u);
+  ASSERT_FALSE(revs.empty());
+  EXPECT_LT(revs.back().points.back().time, spin_time(200));
+  // A real jump (the recording resumed two hours later) is kept: the packet after the jump confirms it.
+  const auto resumed = temp_path("resumed.pcap");
+  {
+    UdpPcapWriter w(resumed);
+    for (int k = 0; k < 200; ++k) w.write(k >= 50 ? spin_time(k) + 7200.0 : spin_time(k), spin_packet(k));
+  }
+  read_vlp16_pcap(resumed, {}, &stats);
+  EXPECT_EQ(stats.data_packets, 199u);  // the first packet after the jump, unconfirmed then, is skipped
+  EXPECT_EQ(stats.time_backwards, 0u);
+  std::filesystem::remove(file);
+  std::filesystem::remove(resumed);
 }
 
 TEST(VelodyneBadInput, OtherModelsAreSkippedAndCountedOrRejectedWhenStrict) {

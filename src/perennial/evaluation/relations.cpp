@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/evaluation/text_rows.hpp"
 
 namespace perennial::evaluation {
@@ -21,6 +22,7 @@ std::vector<Relation> read_relations(std::istream& in, std::string_view source) 
 }
 
 std::vector<Relation> read_relations_file(const std::filesystem::path& path) {
+  io::require_regular_file(path, "relations file");
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));
   return read_relations(in, path.string());

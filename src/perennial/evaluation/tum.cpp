@@ -7,6 +7,7 @@
 #include <ostream>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/evaluation/text_rows.hpp"
 
 namespace perennial::evaluation {
@@ -42,6 +43,7 @@ std::vector<filter::TimedPose> read_tum(std::istream& in, std::string_view sourc
 }
 
 std::vector<filter::TimedPose> read_tum_file(const std::filesystem::path& path) {
+  io::require_regular_file(path, "TUM trajectory");
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));
   return read_tum(in, path.string());

@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/evaluation/text_rows.hpp"
 
 namespace perennial::evaluation {
@@ -18,6 +19,7 @@ std::vector<filter::TimedPose> read_xyt_poses(std::istream& in, std::string_view
 }
 
 std::vector<filter::TimedPose> read_xyt_poses_file(const std::filesystem::path& path) {
+  io::require_regular_file(path, "pose file");
   std::ifstream in(path);
   if (!in) throw InputError(fmt::format("{}: cannot open", path.string()));
   return read_xyt_poses(in, path.string());

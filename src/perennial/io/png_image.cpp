@@ -4,18 +4,25 @@
 #include <png.h>
 
 #include <cstring>
+#include <string>
 
 #include "perennial/core/error.hpp"
 #include "perennial/io/atomic_file.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::io {
 
-GrayImage read_gray_png(const std::filesystem::path& path) {
-  png_image image;
-  std::memset(&image, 0, sizeof image);
-  image.version = PNG_IMAGE_VERSION;
-  if (png_image_begin_read_from_file(&image, path.c_str()) == 0)
-    throw InputError(fmt::format("{}: not a readable PNG ({})", path.string(), image.message));
+namespace {
+
+// After png_image_begin_read_*: the size is checked before the pixels are allocated (a 1 kB PNG may claim
+// 65535 x 65535 pixels).
+GrayImage finish_gray(png_image& image, std::string_view name, int max_side) {
+  if (image.width == 0 || image.height == 0 || image.width > static_cast<png_uint_32>(max_side) ||
+      image.height > static_cast<png_uint_32>(max_side)) {
+    png_image_free(&image);
+    throw InputError(fmt::format("{}: PNG of {} x {} pixels: the limit is {} x {}", name, image.width,
+                                 image.height, max_side, max_side));
+  }
   image.format = PNG_FORMAT_GRAY;
   GrayImage out;
   out.width = static_cast<int>(image.width);
@@ -24,9 +31,30 @@ GrayImage read_gray_png(const std::filesystem::path& path) {
   if (png_image_finish_read(&image, nullptr, out.pixels.data(), 0, nullptr) == 0) {
     const std::string message = image.message;
     png_image_free(&image);
-    throw InputError(fmt::format("{}: corrupt or truncated PNG ({})", path.string(), message));
+    throw InputError(fmt::format("{}: corrupt or truncated PNG ({})", name, message));
   }
   return out;
+}
+
+}  // namespace
+
+GrayImage read_gray_png(const std::filesystem::path& path, int max_side) {
+  require_regular_file(path, "PNG image");
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  if (png_image_begin_read_from_file(&image, path.c_str()) == 0)
+    throw InputError(fmt::format("{}: not a readable PNG ({})", path.string(), image.message));
+  return finish_gray(image, path.string(), max_side);
+}
+
+GrayImage decode_gray_png(std::span<const unsigned char> bytes, std::string_view name, int max_side) {
+  png_image image;
+  std::memset(&image, 0, sizeof image);
+  image.version = PNG_IMAGE_VERSION;
+  if (png_image_begin_read_from_memory(&image, bytes.data(), bytes.size()) == 0)
+    throw InputError(fmt::format("{}: not a readable PNG ({})", name, image.message));
+  return finish_gray(image, name, max_side);
 }
 
 namespace {

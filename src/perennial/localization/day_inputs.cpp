@@ -104,6 +104,7 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, 
   DayInputs in;
   in.directory = recording.path;
   in.name = recording.name;
+  in.origin = recording.origin;
   in.warnings = recording.warnings;
 
   // Odometry (prediction) and the odometry+RTK filter (ground truth of a real drive, initial pose).

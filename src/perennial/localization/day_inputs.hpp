@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "perennial/core/georeference.hpp"
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/filter/gps_odometry_fusion.hpp"
 #include "perennial/filter/odometry.hpp"
@@ -111,6 +112,9 @@ class Scans {
 struct DayInputs {
   std::filesystem::path directory;
   std::string name;  ///< the day folder's name
+  /// The georeference of the recording's local frame (its GPS fixes and truth are in it); absent for a
+  /// recording without one (a CARMEN log).
+  std::optional<GeoPoint> origin;
   std::vector<filter::OdometryStep> odometry;
   std::optional<filter::Trajectory> rtk;    ///< odometry + RTK-GPS filter (absent without GPS)
   std::optional<filter::Trajectory> truth;  ///< simulator truth, else the RTK filter

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <ctime>
 
 #include "perennial/core/error.hpp"
@@ -23,6 +24,38 @@ double process_cpu_seconds() {
 }
 
 }  // namespace
+
+void check_drive_belongs_to_map(const DayInputs& in, const map::TileStore& store) {
+  const std::string map_name = store.directory().string();
+  if (store.list().empty())
+    throw InputError(fmt::format("{}: the map has no tile: nothing to localize on (build one with build-map)", map_name));
+  // The recording's GPS and truth are in its own local frame; the map's tiles in the map's. Different
+  // origins would put every fix, and so every update, that far off.
+  if (in.origin) {
+    const Georeference& map_geo = store.metadata().georeference;
+    const EnuPoint d = map_geo.to_local(*in.origin);
+    const double off = std::hypot(d.east, d.north);
+    if (off > kMaxOriginOffsetM || std::abs(d.up) > 100.0)
+      throw InputError(fmt::format(
+          "{}: its georeference ({:.7f}, {:.7f}) is {:.2f} m from the map's origin ({:.7f}, {:.7f}) in {}: the drive "
+          "is not in the map's frame",
+          in.directory.string(), in.origin->latitude_deg, in.origin->longitude_deg, off,
+          map_geo.origin().latitude_deg, map_geo.origin().longitude_deg, map_name));
+  }
+  // A drive that never comes near a tile of the map does not belong to it.
+  if (in.rtk && !in.rtk->empty()) {
+    const auto tiles = store.list();
+    const std::set<map::TileKey> present(tiles.begin(), tiles.end());
+    bool overlaps = false;
+    for (std::size_t i = 0; i < in.rtk->size() && !overlaps; i += 10) {
+      const Pose2& p = (*in.rtk)[i].pose;
+      overlaps = present.count(store.grid().tile_of(Vec2{p.x, p.y})) > 0;
+    }
+    if (!overlaps)
+      throw InputError(fmt::format("{}: the drive's GPS path does not cross any of the {} tiles of {}",
+                                   in.directory.string(), tiles.size(), map_name));
+  }
+}
 
 DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_dir,
                          const DriveOptions& options) {
@@ -43,6 +76,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
 
   // The map, paged through the cache; a read-only run never writes tiles.
   map::TileStore store = map::TileStore::open(map_dir);
+  check_drive_belongs_to_map(in, store);
   map::TileCacheOptions cache_options = options.localizer.cache;
   cache_options.write_back = options.localizer.update != UpdateMode::kNone;
   map::TileCache cache(store, cache_options);

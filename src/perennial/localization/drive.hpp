@@ -13,6 +13,7 @@
 #include "perennial/filter/gps_odometry_fusion.hpp"
 #include "perennial/localization/day_inputs.hpp"
 #include "perennial/localization/localizer.hpp"
+#include "perennial/map/tile_store.hpp"
 
 namespace perennial::localization {
 
@@ -71,6 +72,14 @@ struct DriveResult {
   std::vector<ScanRecord> records;
   DriveSummary summary;
 };
+
+/// A recording's local frame farther than this from the map's origin is not the map's frame [m] (YAML
+/// round trips of the same origin differ by micrometres).
+inline constexpr double kMaxOriginOffsetM = 0.05;
+
+/// Refuses, before anything is written, a drive that does not belong to the map: a map without tiles, a
+/// recording whose georeference is not the map's, a GPS path that crosses no tile (InputError naming both).
+void check_drive_belongs_to_map(const DayInputs& in, const map::TileStore& store);
 
 /// Runs the drive. Throws InputError on unreadable input, naming the file; the map is then left as it
 /// was (tiles are only written at the end, atomically).

@@ -9,11 +9,17 @@
 #include <nlohmann/json.hpp>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::map {
 namespace {
 
 using nlohmann::json;
+
+// Radii, widths and grow distances over this are refused (a mask marks posts, trunks, walls): a huge one
+// would rasterize for minutes. And no shape may cover more cells than this (2 km x 2 km at 10 cm).
+constexpr double kMaxShapeSize_m = 1000.0;
+constexpr double kMaxShapeCells = 4e8;
 
 struct GeoJsonReader {
   const std::filesystem::path& file;
@@ -67,13 +73,22 @@ struct GeoJsonReader {
       for (const auto& p : c) polygon(p);
     } else if (type == "Point" || type == "MultiPoint") {
       const double r = prop("radius_m", o.default_radius_m);
+      if (!(r >= 0.0 && r <= kMaxShapeSize_m))
+        fail(fmt::format("radius_m {} is not in [0, {}] m", r, kMaxShapeSize_m));
       const auto add = [&](const json& p) { shapes.push_back({MaskShape::Kind::kDisc, {{point(p)}}, r}); };
       if (type == "Point") add(c);
       else for (const auto& p : c) add(p);
     } else if (type == "LineString" || type == "MultiLineString") {
       const double w = prop("width_m", o.default_width_m);
-      if (type == "LineString") shapes.push_back({MaskShape::Kind::kBand, {line(c)}, w});
-      else for (const auto& l : c) shapes.push_back({MaskShape::Kind::kBand, {line(l)}, w});
+      if (!(w >= 0.0 && w <= kMaxShapeSize_m))
+        fail(fmt::format("width_m {} is not in [0, {}] m", w, kMaxShapeSize_m));
+      const auto band = [&](const json& l) {
+        std::vector<Vec2> positions = line(l);
+        if (positions.empty()) fail("a LineString has no position");
+        shapes.push_back({MaskShape::Kind::kBand, {std::move(positions)}, w});
+      };
+      if (type == "LineString") band(c);
+      else for (const auto& l : c) band(l);
     } else {
       fail(fmt::format("unsupported geometry type '{}'", type));
     }
@@ -121,6 +136,7 @@ bool covers(const MaskShape& s, Vec2 p, double grow) {
 }  // namespace
 
 std::vector<MaskShape> read_mask_geojson(const std::filesystem::path& file, const Georeference& georeference) {
+  io::require_regular_file(file, "GeoJSON file");
   std::ifstream in(file);
   if (!in) throw InputError(fmt::format("{}: cannot open GeoJSON file", file.string()));
   json root;
@@ -152,6 +168,8 @@ std::vector<MaskShape> read_mask_geojson(const std::filesystem::path& file, cons
 MaskRasterStats rasterize_mask(const TileStore& store, const std::vector<MaskShape>& shapes,
                                const MaskRasterOptions& options) {
   const TileGrid& grid = store.grid();
+  if (!(std::abs(options.grow_m) <= kMaxShapeSize_m))
+    throw OptionsError(fmt::format("mask grow distance {} m: at most {} m", options.grow_m, kMaxShapeSize_m));
   std::map<TileKey, Tile> touched;
   MaskRasterStats stats;
   stats.shapes = shapes.size();
@@ -173,6 +191,11 @@ MaskRasterStats rasterize_mask(const TileStore& store, const std::vector<MaskSha
         min_y = std::min(min_y, p.y), max_y = std::max(max_y, p.y);
       }
     const double pad = options.grow_m + (s.kind == MaskShape::Kind::kPolygon ? 0.0 : s.size_m);
+    const double cells = (max_x - min_x + 2 * pad) * (max_y - min_y + 2 * pad) * grid.inverse_resolution() *
+                         grid.inverse_resolution();
+    if (!(cells <= kMaxShapeCells))
+      throw InputError(fmt::format("mask shape {}: {:.0f} m x {:.0f} m is more than {:.0f} cells",
+                                   &s - shapes.data() + 1, max_x - min_x + 2 * pad, max_y - min_y + 2 * pad, kMaxShapeCells));
     const CellIndex lo = grid.cell_of({min_x - pad, min_y - pad}), hi = grid.cell_of({max_x + pad, max_y + pad});
     for (std::int64_t cy = lo.y; cy <= hi.y; ++cy)
       for (std::int64_t cx = lo.x; cx <= hi.x; ++cx) {

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/io/atomic_file.hpp"
 
 namespace perennial::map {
@@ -70,6 +71,7 @@ T required(const YAML::Node& node, const char* key, const std::filesystem::path&
 MapMetadata read_map_metadata(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file)) throw InputError(fmt::format("{}: no such map manifest", file.string()));
   YAML::Node root;
+  io::require_regular_file(file, "map manifest");
   try {
     root = YAML::LoadFile(file.string());
   } catch (const YAML::Exception& e) {

@@ -3,14 +3,20 @@
 #include <fmt/format.h>
 #include <zlib.h>
 
+#include <algorithm>
+#include <array>
 #include <charconv>
+#include <cstdint>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <streambuf>
+#include <system_error>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::mapping {
 namespace {
@@ -21,37 +27,97 @@ std::string shell_quote(const std::string& s) {
   return q + "'";
 }
 
-std::string read_gz(const std::filesystem::path& file) {
-  gzFile gz = gzopen(file.c_str(), "rb");
-  if (gz == nullptr) throw InputError(fmt::format("{}: cannot open", file.string()));
-  std::string out;
-  char buf[1 << 16];
-  int n = 0;
-  while ((n = gzread(gz, buf, sizeof buf)) > 0) out.append(buf, static_cast<std::size_t>(n));
-  int err = 0;
-  const char* msg = gzerror(gz, &err);
-  const std::string what = msg != nullptr ? msg : "";
-  gzclose(gz);
-  if (n < 0 || (err != Z_OK && err != Z_STREAM_END))
-    throw InputError(fmt::format("{}: gzip decompression failed: {}", file.string(), what));
-  return out;
-}
+// The decompressed bytes of a .gz (zlib) or .bz2 file (libbz2 is not linked into the library: the bzip2
+// tool, present on Debian, decompresses) as a stream, 64 kB at a time. A few kilobytes of bzip2 can expand
+// to gigabytes: past kMaxExpansion times the compressed size (or kMaxDecompressed) it is refused.
+class DecompressedBuf : public std::streambuf {
+ public:
+  static constexpr std::uint64_t kMaxDecompressed = std::uint64_t{2} << 30;  // 2 GiB
+  static constexpr std::uint64_t kMaxExpansion = 1000;
+  static constexpr std::uint64_t kMinLimit = std::uint64_t{1} << 20;  // tiny files: 1 MiB
 
-// libbz2 is not linked into the library: decompress with the bzip2 tool (present on Debian).
-std::string read_bz2(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw InputError(fmt::format("{}: no such file", file.string()));
-  const std::string cmd = "bzip2 -dc " + shell_quote(file.string()) + " 2>/dev/null";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  if (pipe == nullptr) throw InputError(fmt::format("{}: cannot run bzip2 -dc", file.string()));
-  std::string out;
-  char buf[1 << 16];
-  std::size_t n = 0;
-  while ((n = std::fread(buf, 1, sizeof buf, pipe)) > 0) out.append(buf, n);
-  const int status = ::pclose(pipe);
-  if (status != 0)
-    throw InputError(fmt::format("{}: bzip2 decompression failed (is bzip2 installed? status {})", file.string(),
-                                 status));
-  return out;
+  DecompressedBuf(const std::filesystem::path& file, bool bz2) : file_(file) {
+    if (!std::filesystem::exists(file)) throw InputError(fmt::format("{}: no such file", file.string()));
+    io::require_regular_file(file, "log");
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(file, ec);
+    limit_ = std::min(kMaxDecompressed, std::max(kMinLimit, kMaxExpansion * static_cast<std::uint64_t>(ec ? 0 : size)));
+    if (bz2) {
+      const std::string cmd = "bzip2 -dc " + shell_quote(file.string()) + " 2>/dev/null";
+      pipe_ = ::popen(cmd.c_str(), "r");
+      if (pipe_ == nullptr) throw InputError(fmt::format("{}: cannot run bzip2 -dc", file.string()));
+    } else {
+      gz_ = gzopen(file.c_str(), "rb");
+      if (gz_ == nullptr) throw InputError(fmt::format("{}: cannot open", file.string()));
+    }
+  }
+  ~DecompressedBuf() override {
+    if (pipe_ != nullptr) ::pclose(pipe_);
+    if (gz_ != nullptr) gzclose(gz_);
+  }
+  DecompressedBuf(const DecompressedBuf&) = delete;
+  DecompressedBuf& operator=(const DecompressedBuf&) = delete;
+
+  /// At the end of the stream: throws when the decompressor failed.
+  void finish() {
+    if (refused_) return;  // the decompressor was stopped: its status says nothing
+    if (pipe_ != nullptr) {
+      const int status = ::pclose(pipe_);
+      pipe_ = nullptr;
+      if (status != 0)
+        throw InputError(fmt::format("{}: bzip2 decompression failed (is bzip2 installed? status {})",
+                                     file_.string(), status));
+    }
+    if (gz_ != nullptr) {
+      int err = 0;
+      const char* msg = gzerror(gz_, &err);
+      const std::string what = msg != nullptr ? msg : "";
+      gzclose(gz_);
+      gz_ = nullptr;
+      if (err != Z_OK && err != Z_STREAM_END)
+        throw InputError(fmt::format("{}: gzip decompression failed: {}", file_.string(), what));
+    }
+  }
+
+ protected:
+  int_type underflow() override {
+    std::size_t n = 0;
+    if (pipe_ != nullptr) {
+      n = std::fread(buf_.data(), 1, buf_.size(), pipe_);
+    } else if (gz_ != nullptr) {
+      const int r = gzread(gz_, buf_.data(), static_cast<unsigned>(buf_.size()));
+      if (r < 0) {
+        int err = 0;
+        const char* msg = gzerror(gz_, &err);
+        throw InputError(fmt::format("{}: gzip decompression failed: {}", file_.string(), msg ? msg : ""));
+      }
+      n = static_cast<std::size_t>(r);
+    }
+    if (n == 0) return traits_type::eof();
+    total_ += n;
+    refused_ = total_ > limit_;
+    if (refused_)
+      throw InputError(fmt::format("{}: decompresses to more than {} bytes ({} times its size, at most 2 GiB): "
+                                   "refused as a decompression bomb",
+                                   file_.string(), limit_, kMaxExpansion));
+    setg(buf_.data(), buf_.data(), buf_.data() + n);
+    return traits_type::to_int_type(buf_[0]);
+  }
+
+ private:
+  std::filesystem::path file_;
+  gzFile gz_ = nullptr;
+  FILE* pipe_ = nullptr;
+  std::uint64_t limit_ = 0;
+  std::uint64_t total_ = 0;
+  bool refused_ = false;
+  std::array<char, 1 << 16> buf_{};
+};
+
+bool compressed(const std::filesystem::path& file, bool& bz2) {
+  const std::string ext = file.extension().string();
+  bz2 = ext == ".bz2";
+  return bz2 || ext == ".gz";
 }
 
 class Fields {
@@ -113,9 +179,18 @@ void add_points(CarmenScan& s, const Fields& f, std::size_t first, std::size_t n
 }  // namespace
 
 std::string read_text_maybe_compressed(const std::filesystem::path& file) {
-  const std::string ext = file.extension().string();
-  if (ext == ".bz2") return read_bz2(file);
-  if (ext == ".gz") return read_gz(file);
+  bool bz2 = false;
+  if (compressed(file, bz2)) {
+    DecompressedBuf buf(file, bz2);
+    std::string out;
+    std::array<char, 1 << 16> chunk{};
+    std::streamsize n = 0;
+    while ((n = buf.sgetn(chunk.data(), static_cast<std::streamsize>(chunk.size()))) > 0)
+      out.append(chunk.data(), static_cast<std::size_t>(n));
+    buf.finish();
+    return out;
+  }
+  io::require_regular_file(file, "log");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open", file.string()));
   std::ostringstream ss;
@@ -124,7 +199,24 @@ std::string read_text_maybe_compressed(const std::filesystem::path& file) {
 }
 
 CarmenLog read_carmen_log(const std::filesystem::path& file, const CarmenReadOptions& options, bool require_odometry) {
-  std::istringstream in(read_text_maybe_compressed(file));
+  bool bz2 = false;
+  if (compressed(file, bz2)) {  // streamed: the decompressed text is never held whole
+    DecompressedBuf buf(file, bz2);
+    std::istream in(&buf);
+    in.exceptions(std::ios::badbit);  // the buffer's InputError (a decompression bomb) passes through
+    CarmenLog log;
+    try {
+      log = read_carmen_log(in, file.string(), options, require_odometry);
+    } catch (const InputError&) {
+      buf.finish();  // a failed decompression is the cause to report
+      throw;
+    }
+    buf.finish();
+    return log;
+  }
+  io::require_regular_file(file, "log");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open", file.string()));
   return read_carmen_log(in, file.string(), options, require_odometry);
 }
 

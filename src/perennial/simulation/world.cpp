@@ -2,8 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <random>
 
@@ -183,38 +185,243 @@ World default_world() {
 
 namespace {
 
-struct Rect {
-  Vec2 c;
-  double cy, sy, hl, hw;
+double cross(Vec2 o, Vec2 a, Vec2 b) { return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x); }
+
+double point_segment_distance(Vec2 p, Vec2 a, Vec2 b) {
+  const double dx = b.x - a.x, dy = b.y - a.y, l2 = dx * dx + dy * dy;
+  const double u = l2 > 0.0 ? std::clamp(((p.x - a.x) * dx + (p.y - a.y) * dy) / l2, 0.0, 1.0) : 0.0;
+  return std::hypot(p.x - a.x - u * dx, p.y - a.y - u * dy);
+}
+
+bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  const double d1 = cross(c, d, a), d2 = cross(c, d, b), d3 = cross(a, b, c), d4 = cross(a, b, d);
+  return ((d1 > 0) != (d2 > 0)) && ((d3 > 0) != (d4 > 0)) && d1 != 0 && d2 != 0 && d3 != 0 && d4 != 0;
+}
+
+double segment_segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
+  if (segments_cross(a, b, c, d)) return 0.0;
+  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d), point_segment_distance(c, a, b),
+                   point_segment_distance(d, a, b)});
+}
+
+/// Convex polygon, counter-clockwise.
+using Polygon = std::vector<Vec2>;
+
+bool inside(const Polygon& poly, Vec2 p) {
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    if (cross(poly[i], poly[(i + 1) % poly.size()], p) < 0.0) return false;
+  return true;
+}
+
+double segment_polygon_distance(Vec2 a, Vec2 b, const Polygon& poly) {
+  if (inside(poly, a) || inside(poly, b)) return 0.0;
+  double best = 1e300;
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    best = std::min(best, segment_segment_distance(a, b, poly[i], poly[(i + 1) % poly.size()]));
+  return best;
+}
+
+double point_polygon_distance(Vec2 p, const Polygon& poly) {
+  if (inside(poly, p)) return 0.0;
+  double best = 1e300;
+  for (std::size_t i = 0; i < poly.size(); ++i)
+    best = std::min(best, point_segment_distance(p, poly[i], poly[(i + 1) % poly.size()]));
+  return best;
+}
+
+Polygon rectangle(Vec2 c, double yaw, double length, double width) {
+  const double cy = std::cos(yaw), sy = std::sin(yaw), hl = 0.5 * length, hw = 0.5 * width;
+  auto at = [&](double u, double v) { return Vec2{c.x + u * cy - v * sy, c.y + u * sy + v * cy}; };
+  return {at(-hl, -hw), at(hl, -hw), at(hl, hw), at(-hl, hw)};
+}
+
+/// Separating-axis test; a penetration of less than `tolerance` [m] (touching) does not count.
+bool polygons_overlap(const Polygon& a, const Polygon& b, double tolerance) {
+  for (const Polygon* poly : {&a, &b})
+    for (std::size_t i = 0; i < poly->size(); ++i) {
+      const Vec2 p = (*poly)[i], q = (*poly)[(i + 1) % poly->size()];
+      const double n = std::hypot(q.x - p.x, q.y - p.y);
+      const Vec2 ax{-(q.y - p.y) / n, (q.x - p.x) / n};
+      double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
+      for (const Vec2& v : a) amin = std::min(amin, v.x * ax.x + v.y * ax.y), amax = std::max(amax, v.x * ax.x + v.y * ax.y);
+      for (const Vec2& v : b) bmin = std::min(bmin, v.x * ax.x + v.y * ax.y), bmax = std::max(bmax, v.x * ax.x + v.y * ax.y);
+      if (amax < bmin + tolerance || bmax < amin + tolerance) return false;
+    }
+  return true;
+}
+
+/// A shape's footprint: a rectangle, or a circle (empty polygon).
+struct ShapeFootprint {
+  Polygon polygon;
+  Vec2 center;
+  double radius = 0.0;
+  double z_min = 0.0;
+  const char* type = "box";
+  [[nodiscard]] double distance_to_segment(Vec2 a, Vec2 b) const {
+    return polygon.empty() ? std::max(0.0, point_segment_distance(center, a, b) - radius)
+                           : segment_polygon_distance(a, b, polygon);
+  }
+  [[nodiscard]] bool overlaps(const Polygon& rect, double tolerance) const {
+    return polygon.empty() ? point_polygon_distance(center, rect) < radius - tolerance
+                           : polygons_overlap(polygon, rect, tolerance);
+  }
 };
 
-bool rects_overlap(const ParkingSpace& a, const ParkingSpace& b) {
-  // Separating axis test on the two rectangles (shrunk 1 mm so touching spaces do not count).
-  const Rect ra{a.center, std::cos(a.yaw), std::sin(a.yaw), 0.5 * a.length - 1e-3, 0.5 * a.width - 1e-3};
-  const Rect rb{b.center, std::cos(b.yaw), std::sin(b.yaw), 0.5 * b.length - 1e-3, 0.5 * b.width - 1e-3};
-  const Vec2 d{rb.c.x - ra.c.x, rb.c.y - ra.c.y};
-  for (const Rect* r : {&ra, &rb}) {
-    const Vec2 axes[2] = {{r->cy, r->sy}, {-r->sy, r->cy}};
-    for (const Vec2& ax : axes) {
-      auto radius = [&](const Rect& q) {
-        return q.hl * std::abs(q.cy * ax.x + q.sy * ax.y) + q.hw * std::abs(-q.sy * ax.x + q.cy * ax.y);
-      };
-      if (std::abs(d.x * ax.x + d.y * ax.y) > radius(ra) + radius(rb)) return false;
+ShapeFootprint footprint(const Shape& shape) {
+  return std::visit(
+      [](const auto& v) {
+        using T = std::decay_t<decltype(v)>;
+        ShapeFootprint f;
+        f.center = v.center;
+        f.z_min = v.z_min;
+        if constexpr (std::is_same_v<T, BoxShape>) {
+          f.polygon = rectangle(v.center, v.yaw, v.length, v.width);
+        } else {
+          f.radius = v.radius;
+          f.type = std::is_same_v<T, CylinderShape> ? "cylinder" : "ellipsoid";
+        }
+        return f;
+      },
+      shape);
+}
+
+bool finite(Vec2 p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+
+struct RoutePoint {
+  double s, x, y;
+  std::size_t segment;  ///< waypoint segment (0 = waypoints 1-2) the piece ending here belongs to
+};
+
+/// The route of `spec` (valid waypoints) as straight segments and fillet arcs of radius corner_radius_m
+/// (shrunk where a segment is too short, as build_nominal_path does), arcs sampled every 2 degrees.
+std::vector<RoutePoint> ideal_route(const RouteSpec& spec) {
+  const auto& p = spec.waypoints;
+  const std::size_t n = p.size();
+  std::vector<double> seg(n - 1);
+  for (std::size_t i = 0; i + 1 < n; ++i) seg[i] = std::hypot(p[i + 1].x - p[i].x, p[i + 1].y - p[i].y);
+  std::vector<RoutePoint> out{{0.0, p[0].x, p[0].y, 0}};
+  auto line_to = [&](Vec2 q, std::size_t segment) {  // in pieces of <= 1 m, so an error can tell where
+    const RoutePoint b = out.back();
+    const double len = std::hypot(q.x - b.x, q.y - b.y);
+    const int pieces = std::max(1, static_cast<int>(std::ceil(len)));
+    for (int k = 1; k <= pieces; ++k) {
+      const double u = static_cast<double>(k) / pieces;
+      out.push_back({b.s + u * len, b.x + u * (q.x - b.x), b.y + u * (q.y - b.y), segment});
+    }
+  };
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const Vec2 u0{(p[i].x - p[i - 1].x) / seg[i - 1], (p[i].y - p[i - 1].y) / seg[i - 1]};
+    const Vec2 u1{(p[i + 1].x - p[i].x) / seg[i], (p[i + 1].y - p[i].y) / seg[i]};
+    const double turn = normalize_angle(std::atan2(u1.y, u1.x) - std::atan2(u0.y, u0.x));
+    const double t_half = std::tan(0.5 * std::abs(turn));
+    const double t = std::min({spec.corner_radius_m * t_half, 0.5 * seg[i - 1], 0.5 * seg[i]});
+    if (t_half < 1e-9 || t <= 0.0) {
+      line_to(p[i], i - 1);
+      continue;
+    }
+    const double r = t / t_half, side = turn > 0 ? 1.0 : -1.0;
+    const Vec2 a{p[i].x - t * u0.x, p[i].y - t * u0.y};
+    const Vec2 c{a.x - side * r * u0.y, a.y + side * r * u0.x};  // centre, to the inside of the turn
+    line_to(a, i - 1);
+    const double phi0 = std::atan2(a.y - c.y, a.x - c.x);
+    const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(turn) / (2.0 * kPi / 180.0))));
+    for (int k = 1; k <= steps; ++k) {
+      const double phi = phi0 + turn * k / steps;
+      out.push_back({out.back().s + r * std::abs(turn) / steps, c.x + r * std::cos(phi), c.y + r * std::sin(phi),
+                     k <= steps / 2 ? i - 1 : i});
     }
   }
-  return true;
+  line_to(p[n - 1], n - 2);
+  return out;
 }
 
 }  // namespace
 
-void validate_world(const World& world) {
-  if (world.route.waypoints.size() < 2) throw OptionsError("world: the route needs at least 2 waypoints");
-  if (!(world.route.corner_radius_m > 0.5)) throw OptionsError("world: route corner_radius_m must be > 0.5 m");
-  if (!(world.route.cruise_speed_mps > 0.5 && world.route.max_lateral_accel_mps2 > 0.1 &&
-        world.route.max_accel_mps2 > 0.05 && world.route.max_decel_mps2 > 0.05))
-    throw OptionsError("world: route speed and acceleration limits must be positive");
-  for (const Structure& s : world.structures) {
-    if (s.shapes.empty()) throw OptionsError(fmt::format("world: structure '{}' has no shape", s.id));
+void check_world(const World& world, const WorldSource* source) {
+  auto line_of = [](const std::vector<int>& lines, std::size_t i) { return i < lines.size() ? lines[i] : 0; };
+  auto fail = [&](int line, const std::string& what) {
+    if (!source) throw OptionsError("world: " + what);
+    if (line > 0) throw InputError(fmt::format("{}:{}: {}", source->file, line, what));
+    throw InputError(fmt::format("{}: {}", source->file, what));
+  };
+  auto at_line = [&](int line) { return source && line > 0 ? fmt::format(" (line {})", line) : std::string(); };
+  const int origin_line = source ? source->origin_line : 0;
+  const int route_line = source ? source->route_line : 0;
+  auto waypoint_line = [&](std::size_t i) {
+    const int l = source ? line_of(source->waypoint_lines, i) : 0;
+    return l > 0 ? l : route_line;
+  };
+  auto space_line = [&](std::size_t i) { return source ? line_of(source->space_lines, i) : 0; };
+  auto structure_line = [&](std::size_t i) { return source ? line_of(source->structure_lines, i) : 0; };
+  auto path_line = [&](std::size_t i) { return source ? line_of(source->moving_path_lines, i) : 0; };
+
+  // Origin on the globe.
+  const GeoPoint& o = world.origin;
+  if (!std::isfinite(o.latitude_deg) || o.latitude_deg < -90.0 || o.latitude_deg > 90.0)
+    fail(origin_line, fmt::format("origin latitude_deg {} is outside [-90, 90]", o.latitude_deg));
+  if (!std::isfinite(o.longitude_deg) || o.longitude_deg < -180.0 || o.longitude_deg > 180.0)
+    fail(origin_line, fmt::format("origin longitude_deg {} is outside [-180, 180]", o.longitude_deg));
+  if (!std::isfinite(o.altitude_m)) fail(origin_line, "origin altitude_m is not finite");
+
+  // Route parameters and waypoints.
+  const RouteSpec& rs = world.route;
+  const auto& wp = rs.waypoints;
+  if (wp.size() < 2) fail(route_line, "the route needs at least 2 waypoints");
+  for (std::size_t i = 0; i < wp.size(); ++i)
+    if (!finite(wp[i])) fail(waypoint_line(i), fmt::format("route waypoint {} is not finite", i + 1));
+  for (std::size_t i = 0; i + 1 < wp.size(); ++i)
+    if (std::hypot(wp[i + 1].x - wp[i].x, wp[i + 1].y - wp[i].y) < 1e-6)
+      fail(waypoint_line(i + 1), fmt::format("route waypoints {} and {} coincide", i + 1, i + 2));
+  for (std::size_t i = 1; i + 1 < wp.size(); ++i) {
+    const double a0 = std::atan2(wp[i].y - wp[i - 1].y, wp[i].x - wp[i - 1].x);
+    const double a1 = std::atan2(wp[i + 1].y - wp[i].y, wp[i + 1].x - wp[i].x);
+    if (std::abs(normalize_angle(a1 - a0)) > 0.99 * kPi)
+      fail(waypoint_line(i), fmt::format("the route turns back on itself at waypoint {}", i + 1));
+  }
+  if (!(rs.corner_radius_m > 0.5)) fail(route_line, "route corner_radius_m must be > 0.5 m");
+  if (!(rs.cruise_speed_mps > 0.5 && rs.max_lateral_accel_mps2 > 0.1 && rs.max_accel_mps2 > 0.05 &&
+        rs.max_decel_mps2 > 0.05))
+    fail(route_line, "route speed and acceleration limits must be positive");
+  if (!(rs.start_standstill_s >= 0.0 && rs.end_standstill_s >= 0.0))
+    fail(route_line, "route start_standstill_s and end_standstill_s must be >= 0");
+  if (!(rs.max_lateral_deviation_m >= 0.0 && rs.max_lateral_deviation_m <= 2.0))
+    fail(route_line, "route max_lateral_deviation_m must be in [0, 2] m");
+  // The route as defined: straight segments joined by fillet arcs (the simulator then smooths the curvature,
+  // which moves the line by centimetres); the polyline of these points with their arc lengths.
+  const std::vector<RoutePoint> smp = ideal_route(rs);
+  const double route_length = smp.back().s;
+  for (std::size_t i = 0; i < rs.stops.size(); ++i) {
+    const RouteStop& st = rs.stops[i];
+    const int l = source && line_of(source->stop_lines, i) > 0 ? line_of(source->stop_lines, i) : route_line;
+    if (!(st.s_m > 0.0 && st.s_m < route_length))
+      fail(l, fmt::format("route stop at s_m = {} is not on the route: s_m must be in (0, {:.1f}) m, the route's length",
+                          st.s_m, route_length));
+    if (!(st.duration_s >= 0.0)) fail(l, fmt::format("route stop at s_m = {}: duration_s must be >= 0", st.s_m));
+  }
+
+  // Ids used once over every kind of item.
+  struct Owner {
+    const char* kind;
+    int line;
+  };
+  std::map<std::string, Owner> ids;
+  auto claim = [&](const std::string& id, const char* kind, int line) {
+    if (id.empty()) fail(line, fmt::format("{} with an empty id", kind));
+    const auto [it, fresh] = ids.emplace(id, Owner{kind, line});
+    if (!fresh)
+      fail(line, fmt::format("id '{}' is used twice: this {} and the {}{}", id, kind, it->second.kind,
+                             source && it->second.line > 0 ? fmt::format(" at line {}", it->second.line) : ""));
+  };
+  for (std::size_t i = 0; i < world.spaces.size(); ++i) claim(world.spaces[i].id, "parking space", space_line(i));
+  for (std::size_t i = 0; i < world.structures.size(); ++i) claim(world.structures[i].id, "structure", structure_line(i));
+  for (std::size_t i = 0; i < world.moving_paths.size(); ++i)
+    claim(world.moving_paths[i].id, "moving path", path_line(i));
+
+  // Structures: positive sizes.
+  std::vector<std::vector<ShapeFootprint>> obstacles(world.structures.size());
+  for (std::size_t i = 0; i < world.structures.size(); ++i) {
+    const Structure& s = world.structures[i];
+    if (s.shapes.empty()) fail(structure_line(i), fmt::format("structure '{}' has no shape", s.id));
     for (const Shape& shape : s.shapes) {
       const bool ok = std::visit(
           [](const auto& v) {
@@ -223,21 +430,83 @@ void validate_world(const World& world) {
             else return v.radius > 0 && v.z_max > v.z_min;
           },
           shape);
-      if (!ok) throw OptionsError(fmt::format("world: structure '{}' has a shape with a non-positive size", s.id));
+      if (!ok) fail(structure_line(i), fmt::format("structure '{}' has a shape with a non-positive size", s.id));
+      ShapeFootprint f = footprint(shape);
+      if (f.z_min < kWorldHeadroomM) obstacles[i].push_back(std::move(f));
     }
   }
+
+  // Parking spaces: sizes, overlaps, obstacles over them.
+  std::vector<Polygon> space_rects(world.spaces.size());
   for (std::size_t i = 0; i < world.spaces.size(); ++i) {
     const ParkingSpace& a = world.spaces[i];
     if (!(a.length > 3.0 && a.width > 1.5))
-      throw OptionsError(fmt::format("world: parking space '{}' is smaller than 3 x 1.5 m", a.id));
-    for (std::size_t j = i + 1; j < world.spaces.size(); ++j)
-      if (std::abs(a.center.x - world.spaces[j].center.x) < 6.0 &&
-          std::abs(a.center.y - world.spaces[j].center.y) < 6.0 && rects_overlap(a, world.spaces[j]))
-        throw OptionsError(fmt::format("world: parking spaces '{}' and '{}' overlap", a.id, world.spaces[j].id));
+      fail(space_line(i), fmt::format("parking space '{}' is smaller than 3 x 1.5 m", a.id));
+    space_rects[i] = rectangle(a.center, a.yaw, a.length, a.width);
   }
-  for (const MovingPath& p : world.moving_paths)
-    if (p.points.size() < 2) throw OptionsError(fmt::format("world: moving path '{}' needs >= 2 points", p.id));
+  for (std::size_t i = 0; i < world.spaces.size(); ++i)
+    for (std::size_t j = i + 1; j < world.spaces.size(); ++j)
+      if (std::abs(world.spaces[i].center.x - world.spaces[j].center.x) < 6.0 &&
+          std::abs(world.spaces[i].center.y - world.spaces[j].center.y) < 6.0 &&
+          polygons_overlap(space_rects[i], space_rects[j], 1e-3))
+        fail(space_line(j), fmt::format("parking spaces '{}'{} and '{}' overlap", world.spaces[i].id,
+                                        at_line(space_line(i)), world.spaces[j].id));
+  for (std::size_t i = 0; i < world.structures.size(); ++i)
+    for (std::size_t k = 0; k < obstacles[i].size(); ++k)
+      for (std::size_t j = 0; j < world.spaces.size(); ++j)
+        if (obstacles[i][k].overlaps(space_rects[j], 1e-3))
+          fail(structure_line(i),
+               fmt::format("structure '{}' ({}, {} shape {}, from z = {} m) is over parking space '{}'{}",
+                           world.structures[i].id, to_string(world.structures[i].kind), obstacles[i][k].type, k + 1,
+                           obstacles[i][k].z_min, world.spaces[j].id, at_line(space_line(j))));
+
+  // The car's corridor along the route line: clear of spaces and obstacles.
+  const double half = kRouteHalfWidthM + rs.max_lateral_deviation_m;
+  auto check_corridor = [&](auto&& distance, int line, const std::string& what) {
+    double closest = 1e300;
+    std::size_t at = 0;
+    for (std::size_t k = 0; k + 1 < smp.size(); ++k)
+      if (const double d = distance(Vec2{smp[k].x, smp[k].y}, Vec2{smp[k + 1].x, smp[k + 1].y}); d < closest)
+        closest = d, at = k;
+    if (closest < half) {
+      const std::size_t seg = smp[at + 1].segment;
+      fail(line, fmt::format("{} is on the route: {:.2f} m from the route line at s = {:.1f} m (route segment "
+                             "from waypoint {} to {}{}); the car needs {:.3f} m each side (half its width + {} m "
+                             "margin + max_lateral_deviation_m)",
+                             what, closest, 0.5 * (smp[at].s + smp[at + 1].s), seg + 1, seg + 2, at_line(waypoint_line(seg)), half,
+                             kRouteMarginM));
+    }
+  };
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const RoutePoint& p : smp) x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+  auto far_from_path = [&](const Polygon& poly, Vec2 c, double r) {
+    double px0 = c.x - r, py0 = c.y - r, px1 = c.x + r, py1 = c.y + r;
+    for (const Vec2& v : poly) px0 = std::min(px0, v.x), py0 = std::min(py0, v.y), px1 = std::max(px1, v.x), py1 = std::max(py1, v.y);
+    return px1 < x0 - half || px0 > x1 + half || py1 < y0 - half || py0 > y1 + half;
+  };
+  for (std::size_t i = 0; i < world.structures.size(); ++i)
+    for (std::size_t k = 0; k < obstacles[i].size(); ++k) {
+      const ShapeFootprint& f = obstacles[i][k];
+      if (far_from_path(f.polygon, f.center, f.radius)) continue;
+      check_corridor([&](Vec2 a, Vec2 b) { return f.distance_to_segment(a, b); }, structure_line(i),
+                     fmt::format("structure '{}' ({}, {} shape {}, from z = {} m)", world.structures[i].id,
+                                 to_string(world.structures[i].kind), f.type, k + 1, f.z_min));
+    }
+  for (std::size_t j = 0; j < world.spaces.size(); ++j) {
+    if (far_from_path(space_rects[j], world.spaces[j].center, 0.0)) continue;
+    check_corridor([&](Vec2 a, Vec2 b) { return segment_polygon_distance(a, b, space_rects[j]); }, space_line(j),
+                   fmt::format("parking space '{}'", world.spaces[j].id));
+  }
+
+  for (std::size_t i = 0; i < world.moving_paths.size(); ++i) {
+    const MovingPath& p = world.moving_paths[i];
+    if (p.points.size() < 2) fail(path_line(i), fmt::format("moving path '{}' needs >= 2 points", p.id));
+    for (const Vec2& q : p.points)
+      if (!finite(q)) fail(path_line(i), fmt::format("moving path '{}' has a point that is not finite", p.id));
+  }
 }
+
+void validate_world(const World& world) { check_world(world, nullptr); }
 
 std::vector<Primitive> structure_primitives(const World& world) {
   std::vector<Primitive> out;

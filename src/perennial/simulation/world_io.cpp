@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <fstream>
+#include <initializer_list>
+#include <map>
 #include <numbers>
 
 #include "perennial/core/error.hpp"
@@ -17,13 +19,41 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 
 struct Reader {
   std::string file;
+  static int line(const YAML::Node& n) { return n.Mark().line + 1; }
   [[noreturn]] void fail(const YAML::Node& n, const std::string& what) const {
-    throw InputError(fmt::format("{}:{}: {}", file, n.Mark().line + 1, what));
+    throw InputError(fmt::format("{}:{}: {}", file, line(n), what));
+  }
+  /// `node` must be a map whose keys are all in `allowed`, each once (yaml-cpp keeps duplicated keys
+  /// and reads the first: a later one would be silently ignored).
+  void keys(const YAML::Node& node, std::initializer_list<const char*> allowed, const char* where) const {
+    if (!node.IsMap()) fail(node, fmt::format("{} must be a map of keys", where));
+    std::map<std::string, int> seen;
+    for (const auto& kv : node) {
+      const YAML::Node k = kv.first;
+      if (!k.IsScalar()) fail(k, fmt::format("{}: a key must be a plain name", where));
+      const std::string name = k.Scalar();
+      if (const auto [at, fresh] = seen.emplace(name, line(k)); !fresh)
+        fail(k, fmt::format("duplicated key '{}' in {} (first at line {})", name, where, at->second));
+      bool known = false;
+      for (const char* a : allowed) known = known || name == a;
+      if (!known) {
+        std::string list;
+        for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+        fail(k, fmt::format("unknown key '{}' in {} (known: {})", name, where, list));
+      }
+    }
+  }
+  /// An optional list: absent or null = empty; anything else must be a sequence.
+  YAML::Node list(const YAML::Node& node, const char* key) const {
+    const YAML::Node n = node[key];
+    if (n && !n.IsNull() && !n.IsSequence()) fail(n, fmt::format("'{}' must be a list", key));
+    return n && n.IsSequence() ? n : YAML::Node(YAML::NodeType::Sequence);
   }
   template <typename T>
   T get(const YAML::Node& node, const char* key) const {
     const YAML::Node n = node[key];
     if (!n) fail(node, fmt::format("missing key '{}'", key));
+    if (!n.IsScalar()) fail(n, fmt::format("'{}' must be a single value", key));
     try {
       T v = n.as<T>();
       if constexpr (std::is_floating_point_v<T>)
@@ -39,11 +69,14 @@ struct Reader {
   }
   Vec2 point(const YAML::Node& n) const {
     if (!n.IsSequence() || n.size() != 2) fail(n, "a point must be [x, y]");
+    Vec2 p;
     try {
-      return {n[0].as<double>(), n[1].as<double>()};
+      p = {n[0].as<double>(), n[1].as<double>()};
     } catch (const YAML::Exception& e) {
       fail(n, e.msg);
     }
+    if (!std::isfinite(p.x) || !std::isfinite(p.y)) fail(n, "a point's coordinates must be finite");
+    return p;
   }
   Vec2 point_key(const YAML::Node& node, const char* key) const {
     if (!node[key]) fail(node, fmt::format("missing key '{}'", key));
@@ -72,6 +105,8 @@ Material default_material(StructureKind k) {
 
 World read_world_yaml(const std::filesystem::path& path) {
   Reader r{path.string()};
+  WorldSource src;
+  src.file = r.file;
   YAML::Node root;
   try {
     root = YAML::LoadFile(path.string());
@@ -80,18 +115,30 @@ World read_world_yaml(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}: {}", r.file, e.mark.line + 1, e.msg));
   }
-  if (r.get<std::string>(root, "format") != "perennial-world") r.fail(root, "'format' must be perennial-world");
-  if (r.get<int>(root, "version") != 1) r.fail(root, "unsupported 'version' (expected 1)");
+  if (!root.IsMap()) throw InputError(fmt::format("{}: not a world file (expected a map with format: perennial-world)", r.file));
+  r.keys(root, {"format", "version", "name", "origin", "route", "parking_rows", "parking_spaces", "structures", "moving_paths"},
+         "the world file");
+  if (r.get<std::string>(root, "format") != "perennial-world") r.fail(root["format"], "'format' must be perennial-world");
+  if (r.get<int>(root, "version") != 1) r.fail(root["version"], "unsupported 'version' (expected 1)");
   World w;
   w.name = r.get_or<std::string>(root, "name", "unnamed lot");
   if (const YAML::Node o = root["origin"]) {
+    r.keys(o, {"latitude_deg", "longitude_deg", "altitude_m"}, "origin");
     w.origin = {r.get<double>(o, "latitude_deg"), r.get<double>(o, "longitude_deg"), r.get<double>(o, "altitude_m")};
+    src.origin_line = Reader::line(o);
   }
   const YAML::Node route = root["route"];
   if (!route) r.fail(root, "missing key 'route'");
+  r.keys(route, {"waypoints", "corner_radius_m", "cruise_speed_mps", "max_lateral_accel_mps2", "max_accel_mps2",
+                 "max_decel_mps2", "start_standstill_s", "end_standstill_s", "stops", "max_lateral_deviation_m"},
+         "route");
+  src.route_line = Reader::line(route);
   const YAML::Node wps = route["waypoints"];
-  if (!wps || !wps.IsSequence()) r.fail(route, "route.waypoints must be a list of [x, y]");
-  for (const auto& p : wps) w.route.waypoints.push_back(r.point(p));
+  if (!wps || !wps.IsSequence()) r.fail(wps ? wps : route, "route.waypoints must be a list of [x, y]");
+  for (const auto& p : wps) {
+    w.route.waypoints.push_back(r.point(p));
+    src.waypoint_lines.push_back(Reader::line(p));
+  }
   RouteSpec& rs = w.route;
   rs.corner_radius_m = r.get_or(route, "corner_radius_m", rs.corner_radius_m);
   rs.cruise_speed_mps = r.get_or(route, "cruise_speed_mps", rs.cruise_speed_mps);
@@ -101,79 +148,86 @@ World read_world_yaml(const std::filesystem::path& path) {
   rs.start_standstill_s = r.get_or(route, "start_standstill_s", rs.start_standstill_s);
   rs.end_standstill_s = r.get_or(route, "end_standstill_s", rs.end_standstill_s);
   rs.max_lateral_deviation_m = r.get_or(route, "max_lateral_deviation_m", rs.max_lateral_deviation_m);
-  if (const YAML::Node stops = route["stops"])
-    for (const auto& s : stops) rs.stops.push_back({r.get<double>(s, "s_m"), r.get<double>(s, "duration_s")});
-  if (const YAML::Node rows = root["parking_rows"]) {
-    for (const auto& row : rows) {
-      const std::string area = r.get<std::string>(row, "area");
-      const std::string prefix = r.get_or<std::string>(row, "id_prefix", area);
-      const Vec2 first = r.point_key(row, "first_center");
-      const double dir = r.get<double>(row, "direction_deg") * kDeg;
-      const int count = r.get<int>(row, "count");
-      if (count < 1) r.fail(row, "'count' must be >= 1");
-      const double yaw = r.get<double>(row, "yaw_deg") * kDeg;
-      const double len = r.get_or(row, "length_m", 5.0), wid = r.get_or(row, "width_m", 2.5);
-      const double pitch = r.get_or(row, "pitch_m", wid);
-      const std::size_t base = w.spaces.size();
-      for (int k = 0; k < count; ++k)
-        w.spaces.push_back({fmt::format("{}-{:03d}", prefix, base + static_cast<std::size_t>(k) + 1), area,
-                            {first.x + k * pitch * std::cos(dir), first.y + k * pitch * std::sin(dir)}, yaw, len, wid});
+  for (const auto& s : r.list(route, "stops")) {
+    r.keys(s, {"s_m", "duration_s"}, "a route stop");
+    rs.stops.push_back({r.get<double>(s, "s_m"), r.get<double>(s, "duration_s")});
+    src.stop_lines.push_back(Reader::line(s));
+  }
+  for (const auto& row : r.list(root, "parking_rows")) {
+    r.keys(row, {"area", "id_prefix", "first_center", "direction_deg", "count", "yaw_deg", "length_m", "width_m", "pitch_m"},
+           "a parking row");
+    const std::string area = r.get<std::string>(row, "area");
+    const std::string prefix = r.get_or<std::string>(row, "id_prefix", area);
+    const Vec2 first = r.point_key(row, "first_center");
+    const double dir = r.get<double>(row, "direction_deg") * kDeg;
+    const int count = r.get<int>(row, "count");
+    if (count < 1) r.fail(row["count"], "'count' must be >= 1");
+    const double yaw = r.get<double>(row, "yaw_deg") * kDeg;
+    const double len = r.get_or(row, "length_m", 5.0), wid = r.get_or(row, "width_m", 2.5);
+    const double pitch = r.get_or(row, "pitch_m", wid);
+    const std::size_t base = w.spaces.size();
+    for (int k = 0; k < count; ++k) {
+      w.spaces.push_back({fmt::format("{}-{:03d}", prefix, base + static_cast<std::size_t>(k) + 1), area,
+                          {first.x + k * pitch * std::cos(dir), first.y + k * pitch * std::sin(dir)}, yaw, len, wid});
+      src.space_lines.push_back(Reader::line(row));
     }
   }
-  if (const YAML::Node spaces = root["parking_spaces"]) {
-    for (const auto& s : spaces)
-      w.spaces.push_back({r.get<std::string>(s, "id"), r.get_or<std::string>(s, "area", "A"), r.point_key(s, "center"),
-                          r.get<double>(s, "yaw_deg") * kDeg, r.get_or(s, "length_m", 5.0), r.get_or(s, "width_m", 2.5)});
+  for (const auto& s : r.list(root, "parking_spaces")) {
+    r.keys(s, {"id", "area", "center", "yaw_deg", "length_m", "width_m"}, "a parking space");
+    w.spaces.push_back({r.get<std::string>(s, "id"), r.get_or<std::string>(s, "area", "A"), r.point_key(s, "center"),
+                        r.get<double>(s, "yaw_deg") * kDeg, r.get_or(s, "length_m", 5.0), r.get_or(s, "width_m", 2.5)});
+    src.space_lines.push_back(Reader::line(s));
   }
-  if (const YAML::Node structures = root["structures"]) {
-    int counter = 0;
-    for (const auto& s : structures) {
-      Structure st;
-      try {
-        st.kind = structure_kind_from_string(r.get<std::string>(s, "kind"));
-        st.material = s["material"] ? material_from_string(r.get<std::string>(s, "material")) : default_material(st.kind);
-      } catch (const OptionsError& e) {
-        r.fail(s, e.what());
-      }
-      st.id = r.get_or<std::string>(s, "id", fmt::format("{}-{:03d}", to_string(st.kind), ++counter));
-      st.fixed = r.get_or(s, "fixed", default_fixed(st.kind));
-      const YAML::Node shapes = s["shapes"];
-      if (!shapes || !shapes.IsSequence() || shapes.size() == 0) r.fail(s, "a structure needs a list of 'shapes'");
-      for (const auto& sh : shapes) {
-        const std::string type = r.get<std::string>(sh, "type");
-        const Vec2 c = r.point_key(sh, "center");
-        const double z0 = r.get_or(sh, "z_min_m", 0.0), z1 = r.get<double>(sh, "z_max_m");
-        if (type == "box")
-          st.shapes.push_back(BoxShape{c, r.get_or(sh, "yaw_deg", 0.0) * kDeg, r.get<double>(sh, "length_m"),
-                                       r.get<double>(sh, "width_m"), z0, z1});
-        else if (type == "cylinder")
-          st.shapes.push_back(CylinderShape{c, r.get<double>(sh, "radius_m"), z0, z1});
-        else if (type == "ellipsoid")
-          st.shapes.push_back(EllipsoidShape{c, r.get<double>(sh, "radius_m"), z0, z1});
-        else
-          r.fail(sh, fmt::format("unknown shape type '{}' (box, cylinder, ellipsoid)", type));
-      }
-      w.structures.push_back(std::move(st));
+  int counter = 0;
+  for (const auto& s : r.list(root, "structures")) {
+    r.keys(s, {"id", "kind", "fixed", "material", "shapes"}, "a structure");
+    Structure st;
+    try {
+      st.kind = structure_kind_from_string(r.get<std::string>(s, "kind"));
+      st.material = s["material"] ? material_from_string(r.get<std::string>(s, "material")) : default_material(st.kind);
+    } catch (const OptionsError& e) {
+      r.fail(s, e.what());
     }
-  }
-  if (const YAML::Node paths = root["moving_paths"]) {
-    for (const auto& p : paths) {
-      MovingPath mp;
-      mp.id = r.get<std::string>(p, "id");
-      const std::string kind = r.get<std::string>(p, "kind");
-      if (kind != "pedestrian" && kind != "car_loop") r.fail(p, "moving path 'kind' must be pedestrian or car_loop");
-      mp.pedestrian = kind == "pedestrian";
-      const YAML::Node pts = p["points"];
-      if (!pts || !pts.IsSequence()) r.fail(p, "moving path needs 'points'");
-      for (const auto& q : pts) mp.points.push_back(r.point(q));
-      w.moving_paths.push_back(std::move(mp));
+    st.id = r.get_or<std::string>(s, "id", fmt::format("{}-{:03d}", to_string(st.kind), ++counter));
+    st.fixed = r.get_or(s, "fixed", default_fixed(st.kind));
+    const YAML::Node shapes = s["shapes"];
+    if (!shapes || !shapes.IsSequence() || shapes.size() == 0) r.fail(s, "a structure needs a list of 'shapes'");
+    for (const auto& sh : shapes) {
+      if (!sh.IsMap()) r.fail(sh, "a shape must be a map of keys");
+      const std::string type = r.get<std::string>(sh, "type");
+      if (type == "box")
+        r.keys(sh, {"type", "center", "yaw_deg", "length_m", "width_m", "z_min_m", "z_max_m"}, "a box shape");
+      else if (type == "cylinder" || type == "ellipsoid")
+        r.keys(sh, {"type", "center", "radius_m", "z_min_m", "z_max_m"}, type == "cylinder" ? "a cylinder shape" : "an ellipsoid shape");
+      else
+        r.fail(sh, fmt::format("unknown shape type '{}' (box, cylinder, ellipsoid)", type));
+      const Vec2 c = r.point_key(sh, "center");
+      const double z0 = r.get_or(sh, "z_min_m", 0.0), z1 = r.get<double>(sh, "z_max_m");
+      if (type == "box")
+        st.shapes.push_back(BoxShape{c, r.get_or(sh, "yaw_deg", 0.0) * kDeg, r.get<double>(sh, "length_m"),
+                                     r.get<double>(sh, "width_m"), z0, z1});
+      else if (type == "cylinder")
+        st.shapes.push_back(CylinderShape{c, r.get<double>(sh, "radius_m"), z0, z1});
+      else
+        st.shapes.push_back(EllipsoidShape{c, r.get<double>(sh, "radius_m"), z0, z1});
     }
+    w.structures.push_back(std::move(st));
+    src.structure_lines.push_back(Reader::line(s));
   }
-  try {
-    validate_world(w);
-  } catch (const OptionsError& e) {
-    throw InputError(fmt::format("{}: {}", r.file, e.what()));
+  for (const auto& p : r.list(root, "moving_paths")) {
+    r.keys(p, {"id", "kind", "points"}, "a moving path");
+    MovingPath mp;
+    mp.id = r.get<std::string>(p, "id");
+    const std::string kind = r.get<std::string>(p, "kind");
+    if (kind != "pedestrian" && kind != "car_loop") r.fail(p, "moving path 'kind' must be pedestrian or car_loop");
+    mp.pedestrian = kind == "pedestrian";
+    const YAML::Node pts = p["points"];
+    if (!pts || !pts.IsSequence()) r.fail(p, "moving path needs 'points'");
+    for (const auto& q : pts) mp.points.push_back(r.point(q));
+    w.moving_paths.push_back(std::move(mp));
+    src.moving_path_lines.push_back(Reader::line(p));
   }
+  check_world(w, &src);
   return w;
 }
 

@@ -11,6 +11,7 @@
 #include <string_view>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::sensor {
 namespace {
@@ -47,6 +48,7 @@ std::optional<std::string> parse_row(std::string_view line, std::array<double, N
 template <typename T, std::size_t N, typename Make>
 std::vector<T> read_csv(const std::filesystem::path& file, std::string_view header, const CsvReadOptions& options,
                         CsvReadReport* report, Make make) {
+  io::require_regular_file(file, "CSV file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
   std::vector<T> rows;

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/sensor/dataset/csv_io.hpp"
 
 namespace perennial::sensor {
@@ -56,6 +57,7 @@ DayDataset load_day_dataset(const std::filesystem::path& dir) {
   const std::filesystem::path file = dir / "dataset.yaml";
   Reader r{file.string()};
   YAML::Node root;
+  io::require_regular_file(file, "dataset manifest");
   try {
     root = YAML::LoadFile(file.string());
   } catch (const YAML::BadFile&) {

@@ -22,6 +22,7 @@
 #include <unordered_map>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/sensor/recording/mcap.hpp"
 #include "perennial/sensor/recording/message_schemas.hpp"
 
@@ -96,6 +97,7 @@ class Cursor {
 class File {
  public:
   explicit File(const std::filesystem::path& path) : path_(path.string()) {
+    io::require_regular_file(path, "MCAP file");  // before open: opening a FIFO blocks
     fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd_ < 0) throw InputError(fmt::format("{}: cannot open: {}", path_, std::strerror(errno)));
     struct stat st {};

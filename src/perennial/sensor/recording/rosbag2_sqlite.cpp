@@ -15,6 +15,7 @@
 #include <unordered_map>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 #include "perennial/sensor/recording/mcap.hpp"
 #include "perennial/sensor/recording/message_schemas.hpp"
 
@@ -134,6 +135,7 @@ class Rosbag2SqliteLog final : public MessageLog {
  private:
   void check_magic() const {
     std::array<char, 16> head{};
+    io::require_regular_file(path_, "rosbag2 database");
     std::ifstream in(path_, std::ios::binary);
     if (!in) throw InputError(fmt::format("{}: cannot open", name_));
     in.read(head.data(), head.size());
@@ -257,6 +259,7 @@ std::unique_ptr<MessageLog> open_bag_folder(const std::filesystem::path& folder)
   const std::filesystem::path metadata = folder / "metadata.yaml";
   std::string storage, compression_format, compression_mode;
   std::vector<std::string> files;
+  io::require_regular_file(metadata, "rosbag2 metadata");
   try {
     const YAML::Node info = YAML::LoadFile(metadata.string())["rosbag2_bagfile_information"];
     if (!info) throw InputError(fmt::format("{}: no rosbag2_bagfile_information", metadata.string()));

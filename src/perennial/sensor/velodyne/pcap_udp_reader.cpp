@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 #include <pcap/pcap.h>
+#include <spdlog/spdlog.h>
 
 #include <array>
 #include <fstream>
+#include <string_view>
 
 #include "perennial/core/error.hpp"
+#include "perennial/io/regular_file.hpp"
 
 #ifndef DLT_LINUX_SLL2
 #define DLT_LINUX_SLL2 276
@@ -50,6 +53,7 @@ long ipv4_offset(int link_type, const std::uint8_t* frame, std::size_t size) {
 }  // namespace
 
 PcapUdpReader::PcapUdpReader(const std::filesystem::path& file) : file_(file) {
+  io::require_regular_file(file, "pcap");
   char err[PCAP_ERRBUF_SIZE] = {0};
   pcap_t* pcap = pcap_open_offline_with_tstamp_precision(file.c_str(), PCAP_TSTAMP_PRECISION_MICRO, err);
   if (pcap == nullptr) throw InputError(fmt::format("{}: cannot open pcap: {}", file.string(), err));
@@ -87,6 +91,16 @@ std::optional<UdpDatagram> PcapUdpReader::next() {
     const u_char* frame = nullptr;
     const int rc = pcap_next_ex(pcap, &header, &frame);
     if (rc == PCAP_ERROR_BREAK) return std::nullopt;  // end of file
+    if (rc != 1 && !truncated_ && std::string_view(pcap_geterr(pcap)).find("truncated") != std::string_view::npos) {
+      // The file ends inside its last record: a recorder killed mid-write. Every complete record is kept.
+      // (A record claiming an impossible length is corruption, reported below.)
+      truncated_ = true;
+      spdlog::warn("{}: packet {}: the file ends inside this record (the recorder stopped mid-write?); the {} "
+                   "complete records before it are used ({})",
+                   file_.string(), records_ + 1, records_, pcap_geterr(pcap));
+      return std::nullopt;
+    }
+    if (truncated_) return std::nullopt;
     if (rc != 1)
       throw InputError(fmt::format("{}: packet {}: cannot read pcap record ({})", file_.string(),
                                    records_ + 1, pcap_geterr(pcap)));

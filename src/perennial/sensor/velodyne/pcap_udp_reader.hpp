@@ -30,19 +30,24 @@ class PcapUdpReader {
   PcapUdpReader(const PcapUdpReader&) = delete;
   PcapUdpReader& operator=(const PcapUdpReader&) = delete;
 
-  /// The next UDP datagram, std::nullopt at the end of the file. Throws perennial::InputError with the
-  /// file and record number when the file is cut inside a record.
+  /// The next UDP datagram, std::nullopt at the end of the file. A file that ends inside its last record
+  /// (a recorder killed mid-write) ends there with a warning naming the file and record (truncated()).
+  /// Throws perennial::InputError with the file and record number when a record is unreadable (a length
+  /// over libpcap's limit: corruption).
   std::optional<UdpDatagram> next();
 
   [[nodiscard]] std::size_t records_read() const { return records_; }
   [[nodiscard]] std::size_t non_udp_records() const { return non_udp_; }
   [[nodiscard]] const std::filesystem::path& file() const { return file_; }
+  /// Whether the file ended inside a record (the complete records before it were delivered).
+  [[nodiscard]] bool truncated() const { return truncated_; }
 
  private:
   void* pcap_ = nullptr;  // pcap_t*, opaque so libpcap stays a private dependency
   int link_type_ = 0;
   std::size_t records_ = 0;
   std::size_t non_udp_ = 0;
+  bool truncated_ = false;
   bool classic_ = false;            // a classic pcap: record offsets are known (UdpDatagram::payload_offset)
   std::uint64_t next_record_ = 24;  // file offset of the next record's header (classic pcap)
   std::filesystem::path file_;

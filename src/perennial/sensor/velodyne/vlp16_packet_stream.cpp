@@ -113,6 +113,18 @@ std::optional<double> Vlp16PacketStream::add(std::span<const std::uint8_t> paylo
   const double t = packet_time(us, receive_time_s);
   if (previous_time_) {
     const double dt = t - *previous_time_;
+    // A receive stamp off by half an hour or more moves a packet by whole hours (the sensor clock gives the
+    // time past the hour): kept, it would make every later packet look older and drop the rest of the
+    // drive. It is skipped; a next packet stamped like it confirms a real jump (the recording resumed).
+    if (!recorder_clock_ && dt > 1800.0) {
+      const bool confirmed = jumped_receive_s_ && receive_time_s >= *jumped_receive_s_ &&
+                             receive_time_s - *jumped_receive_s_ < 1.0;
+      if (!confirmed) {
+        jumped_receive_s_ = receive_time_s;
+        skip(stats_.malformed, 4, fmt::format("time jumps {:.0f} s ahead (a corrupt record time?)", dt), number);
+        return std::nullopt;
+      }
+    }
     if (dt <= 0.0) {
       skip(stats_.time_backwards, 3, fmt::format("time goes back by {:.6f} s", -dt), number);
       return std::nullopt;
@@ -125,6 +137,7 @@ std::optional<double> Vlp16PacketStream::add(std::span<const std::uint8_t> paylo
     }
   }
   previous_time_ = t;
+  jumped_receive_s_.reset();
   points_.clear();
   sequences_.clear();
   decoder_.decode(payload, t, points_, &sequences_);

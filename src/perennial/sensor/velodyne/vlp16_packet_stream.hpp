@@ -57,7 +57,8 @@ struct Vlp16PcapStats {
   std::size_t other_model = 0;
   /// The other_model packets by product id (factory byte; vlp16::model_name() names it).
   std::map<std::uint8_t, std::size_t> other_models;
-  std::size_t malformed = 0;       ///< bad block flag, unknown return mode, timestamp past the hour
+  std::size_t malformed = 0;  ///< bad block flag, unknown return mode, timestamp past the hour, time jumping
+                              ///< hours ahead of the previous packet's (a corrupt receive stamp)
   std::size_t time_backwards = 0;  ///< packets older than (or as old as) the previous one
   std::size_t gaps = 0;            ///< jumps over max_gap_s
   std::size_t returns = 0;  ///< in range and in view (points made of them: `points`, see laser_windows)
@@ -112,6 +113,7 @@ class Vlp16PacketStream {
   std::vector<LidarPoint> points_;
   std::vector<SequenceStart> sequences_;
   std::optional<double> previous_time_;
+  std::optional<double> jumped_receive_s_;  // receive time of a packet skipped for jumping hours ahead
   bool first_time_ = true;
   bool recorder_clock_ = false;     // kRecorder, asked or switched to
   double previous_sensor_s_ = 0.0;  // unwrapped sensor clock of the previous packet (recorder clock)
