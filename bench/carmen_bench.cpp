@@ -75,31 +75,26 @@ void BM_CarmenLocalize(benchmark::State& state, const std::string& name, bool li
   double drive_s = 0.0, busy_s = 0.0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    perennial::map::TileCacheOptions co = p->options.cache;
+    co.write_back = false;
+    perennial::map::TileCache cache(store, co);
+    lz::LocalizerOptions lo = p->options;
     if (likelihood) {
-      lz::DriveOptions d;
-      d.localizer = p->options;
-      d.initial_pose = p->start;
-      const lz::DriveResult r = lz::localize_carmen_likelihood(p->inputs, p->map_dir, d);
-      scans = r.summary.counters.scans;
-      accepted = r.summary.counters.accepted;
-      drive_s = r.summary.drive_duration_s;
-    } else {
-      perennial::map::TileCacheOptions co = p->options.cache;
-      co.write_back = false;
-      perennial::map::TileCache cache(store, co);
-      lz::Localizer loc(cache, p->options, p->start.pose, p->start.stamp);
-      double previous = p->start.stamp;
-      const auto& day = p->inputs.day;
-      for (const auto& scan : day.scans) {
-        if (scan.stamp < p->start.stamp) continue;
-        loc.predict(perennial::filter::increment_between(day.odometry, previous, scan.stamp));
-        previous = scan.stamp;
-        benchmark::DoNotOptimize(loc.process(scan));
-      }
-      scans = loc.counters().scans;
-      accepted = loc.counters().accepted;
-      drive_s = previous - p->start.stamp;
+      lo.matcher_kind = perennial::matching::MatcherKind::kLikelihoodField;
+      lo = lz::carmen_localizer_options(lo);
     }
+    lz::Localizer loc(cache, lo, p->start.pose, p->start.stamp);
+    double previous = p->start.stamp;
+    const auto& day = p->inputs.day;
+    for (const auto& scan : day.scans) {
+      if (scan.stamp < p->start.stamp) continue;
+      loc.predict(perennial::filter::increment_between(day.odometry, previous, scan.stamp));
+      previous = scan.stamp;
+      benchmark::DoNotOptimize(loc.process(scan));
+    }
+    scans = loc.counters().scans;
+    accepted = loc.counters().accepted;
+    drive_s = previous - p->start.stamp;
     busy_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   const double per_iteration = busy_s / static_cast<double>(state.iterations());

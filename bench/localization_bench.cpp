@@ -77,7 +77,7 @@ bool same_records(const std::vector<lz::ScanRecord>& a, const std::vector<lz::Sc
     const lz::ScanRecord &x = a[i], &y = b[i];
     if (x.stamp != y.stamp || x.estimate.x != y.estimate.x || x.estimate.y != y.estimate.y ||
         x.estimate.yaw != y.estimate.yaw || x.matched != y.matched || x.accepted != y.accepted ||
-        x.map_updated != y.map_updated || x.index != y.index || x.state != y.state)
+        x.map_updated != y.map_updated || x.score != y.score || x.state != y.state)
       return false;
   }
   return true;

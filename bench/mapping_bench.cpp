@@ -21,7 +21,7 @@
 #include "perennial/filter/timed_pose.hpp"
 #include "perennial/mapping/build_map.hpp"
 #include "perennial/mapping/chain_smoother.hpp"
-#include "perennial/mapping/scan_to_scan.hpp"
+#include "perennial/matching/scan_to_scan.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
@@ -123,10 +123,10 @@ BENCHMARK(BM_BuildMapShortRoute)
 
 void BM_ReferenceFrameBuild(benchmark::State& state) {
   const BenchDay& d = bench_day();
-  const mapping::ScanToScanOptions o;
+  const matching::ScanToScanOptions o;
   std::size_t i = 0;
   for (auto _ : state) {
-    const mapping::ReferenceFrame f = mapping::ReferenceFrame::build(d.scans[i++ % d.scans.size()], o);
+    const matching::ReferenceFrame f = matching::ReferenceFrame::build(d.scans[i++ % d.scans.size()], o);
     benchmark::DoNotOptimize(f.grid().width());
   }
   state.counters["points"] = static_cast<double>(d.scans.front().points.size());
@@ -136,10 +136,10 @@ BENCHMARK(BM_ReferenceFrameBuild)->Unit(benchmark::kMillisecond);
 /// One link of the chain: scan i + 1 on the frame of scan i, from the true relative motion disturbed.
 void BM_ScanToScanMatch(benchmark::State& state) {
   const BenchDay& d = bench_day();
-  const mapping::ScanToScanMatcher matcher;
-  std::vector<mapping::ReferenceFrame> refs;
+  const matching::ScanToScanMatcher matcher;
+  std::vector<matching::ReferenceFrame> refs;
   for (std::size_t i = 0; i + 1 < d.scans.size(); ++i)
-    refs.push_back(mapping::ReferenceFrame::build(d.scans[i], matcher.options()));
+    refs.push_back(matching::ReferenceFrame::build(d.scans[i], matcher.options()));
   std::mt19937_64 rng(1);
   const Eigen::Matrix3d cov = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.01 * 0.01).asDiagonal();
   std::size_t i = 0, accepted = 0, n = 0;
@@ -147,7 +147,7 @@ void BM_ScanToScanMatch(benchmark::State& state) {
     const std::size_t k = i++ % refs.size();
     const Pose2 rel = d.truth[k].inverse().compose(d.truth[k + 1]);
     const Pose2 predicted{rel.x + 0.03, rel.y - 0.02, rel.yaw + 0.004};
-    const mapping::ScanToScanResult r = matcher.match(refs[k], d.scans[k + 1], predicted, cov, rng);
+    const matching::MatchResult r = matcher.match(refs[k], d.scans[k + 1], predicted, cov, rng);
     accepted += r.accepted ? 1 : 0;
     ++n;
   }
@@ -168,9 +168,9 @@ void BM_LocalMapBuild(benchmark::State& state) {
       merged.points.push_back({static_cast<float>(q.x), static_cast<float>(q.y)});
     }
   }
-  const mapping::ScanToScanOptions o;
+  const matching::ScanToScanOptions o;
   for (auto _ : state) {
-    const mapping::ReferenceFrame f = mapping::ReferenceFrame::build(merged, o);
+    const matching::ReferenceFrame f = matching::ReferenceFrame::build(merged, o);
     benchmark::DoNotOptimize(f.grid().width());
   }
   state.counters["points"] = static_cast<double>(merged.points.size());

@@ -9,6 +9,7 @@
 #include "perennial/localization/carmen_inputs.hpp"
 #include "perennial/localization/drive.hpp"
 #include "perennial/mapping/build_map.hpp"
+#include "perennial/matching/map_matcher.hpp"
 #include "progress.hpp"
 
 namespace perennial::cli {
@@ -22,7 +23,7 @@ struct LocalizeArgs {
   std::string initial_pose;
   std::string reference;
   std::string spacing;
-  std::string matcher = "likelihood";
+  std::string matcher;  ///< empty: index for day folders, likelihood for CARMEN logs
   localization::DriveOptions options;
   CLI::App* cmd = nullptr;
 };
@@ -49,7 +50,6 @@ void print_summary(const localization::DriveSummary& s, bool with_truth) {
                s.longitudinal.mean, s.longitudinal.std, s.longitudinal.min, s.longitudinal.max);
     fmt::print("max |error| {:.3f} m{}; ", s.max_abs_error_m, s.diverged ? " (DIVERGED)" : "");
   }
-  // The CPU time is measured by the day-folder drive; the CARMEN likelihood tracker does not measure it yet.
   const std::string cpu =
       s.cpu_time_s > 0.0 ? fmt::format("; CPU {:.2f} s, {:.0f}x", s.cpu_time_s, s.real_time_factor_cpu) : "";
   fmt::print("{:.1f} s of drive in {:.2f} s ({:.0f}x real time{}); truth: {}\n", s.drive_duration_s,
@@ -85,6 +85,7 @@ void run_carmen(LocalizeArgs& a) {
   if (a.cmd->count("--match-every-m") > 0) lo.match_every_m = given.match_every_m;
   if (a.cmd->count("--match-every-s") > 0) lo.match_every_s = given.match_every_s;
   if (a.cmd->count("--max-range") > 0) lo.max_point_range_m = given.max_point_range_m;
+  if (a.cmd->count("--field-sigma") > 0) lo.likelihood.field.sigma_m = given.likelihood.field.sigma_m;
   mapping::CarmenReadOptions read;
   if (a.spacing == "pi/n")
     read.spacing = mapping::BeamSpacing::kPiOverN;
@@ -100,10 +101,7 @@ void run_carmen(LocalizeArgs& a) {
   options.initial_pose->stamp = lz::drive_time_of(in, a.options.initial_pose->stamp);
   Progress progress(fmt::format("localize {} ({})", a.dataset, lz::to_string(lo.update)));
   options.progress = [&](double f) { progress.update(f); };
-  // The likelihood-field tracker by default (carmen_inputs.hpp); `--matcher index` is eq. 1's localizer.
-  const bool likelihood = a.matcher == "likelihood";
-  lz::DriveResult r = likelihood ? lz::localize_carmen_likelihood(in, a.map_dir, options)
-                                 : lz::localize_day(in.day, a.map_dir, options);
+  lz::DriveResult r = lz::localize_day(in.day, a.map_dir, options);
   progress.done();
   lz::restore_log_stamps(in, r);
   lz::write_drive_outputs(a.out, r);
@@ -112,9 +110,9 @@ void run_carmen(LocalizeArgs& a) {
   const double localize_s = s.processing_s - in.day.read_seconds - in.day.decode_seconds;
   fmt::print(
       "carmen: {} FLASER, {} ROBOTLASER1, {} ODOM; {} scans out of stamp order (retimed on the drive "
-      "clock); {} odometry steps reversed by the ODOM velocity; matcher: {}{}\n",
-      in.report.flaser, in.report.robotlaser, in.report.odom, in.stamps_retimed, in.steps_reversed, a.matcher,
-      likelihood ? fmt::format(" ({} gate yields)", s.counters.gate_yields) : "");
+      "clock); {} odometry steps reversed by the ODOM velocity; matcher: {} ({} gate yields)\n",
+      in.report.flaser, in.report.robotlaser, in.report.odom, in.stamps_retimed, in.steps_reversed, s.matcher,
+      s.counters.gate_yields);
   fmt::print(
       "time per scan: {:.3f} ms (localization, reading the log excluded); real-time factor {:.0f}x (one "
       "core)\n",
@@ -132,10 +130,30 @@ void run_carmen(LocalizeArgs& a) {
   fmt::print("wrote {}/trajectory.tum (log stamps, sorted), errors.csv, summary.yaml\n", a.out);
 }
 
+/// Options of one matcher given with the other one chosen: refused, naming both.
+void refuse_other_matcher_options(const LocalizeArgs& a) {
+  const bool likelihood = a.options.localizer.matcher_kind == matching::MatcherKind::kLikelihoodField;
+  const auto refuse = [&](const char* option, const char* acts_on) {
+    if (a.cmd->count(option) > 0)
+      throw OptionsError(fmt::format("{} acts on the {} matcher only, not with --matcher {}{}", option, acts_on,
+                                     likelihood ? "likelihood" : "index",
+                                     a.matcher.empty() ? " (the default for this input)" : ""));
+  };
+  if (likelihood)
+    for (const char* o : {"--threshold", "--poses", "--alpha", "--max-points"}) refuse(o, "eq. 1 (--matcher index)");
+  else
+    refuse("--field-sigma", "likelihood (--matcher likelihood)");
+}
+
 void run(LocalizeArgs& a) {
   a.options.localizer.update = localization::parse_update_mode(a.update);
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
-  if (mapping::is_carmen_log(a.dataset)) {
+  // Eq. 1 (the paper's) on day folders, the likelihood field on CARMEN logs (README), unless --matcher.
+  const bool carmen = mapping::is_carmen_log(a.dataset);
+  a.options.localizer.matcher_kind =
+      matching::parse_matcher_kind(!a.matcher.empty() ? a.matcher : carmen ? "likelihood" : "index");
+  refuse_other_matcher_options(a);
+  if (carmen) {
     run_carmen(a);
     return;
   }
@@ -167,16 +185,19 @@ const RegisterCommand kRegister([](CLI::App& app) {
       "CARMEN: reference poses (TUM or `t x y theta`, e.g. GMapping's) to report the distance to");
   cmd->add_option("--beam-spacing", args->spacing,
                   "CARMEN FLASER beam step: pi/n or pi/(n-1) (default: the reader's)");
-  cmd->add_option(
-         "--matcher", args->matcher,
-         "CARMEN: likelihood (likelihood field, map read-only) or index (eq. 1, the day-folder localizer)")
-      ->check(CLI::IsMember({"likelihood", "index"}))
-      ->capture_default_str();
+  cmd->add_option("--matcher", args->matcher,
+                  "index (eq. 1, the paper's; default for day folders) or likelihood (likelihood field; "
+                  "default for CARMEN logs)")
+      ->check(CLI::IsMember({"likelihood", "index"}));
   auto& o = args->options.localizer;
-  cmd->add_option("--alpha", o.alpha_masked, "Weight of fixed-mask cells in eq. 1 (masked mode)")
+  cmd->add_option("--alpha", o.alpha_masked, "Weight of fixed-mask cells in eq. 1 (masked mode; --matcher index)")
       ->capture_default_str();
-  cmd->add_option("--poses", o.matcher.num_poses, "Random poses per match")->capture_default_str();
-  cmd->add_option("--threshold", o.matcher.acceptance_threshold, "Matching index acceptance threshold")
+  cmd->add_option("--poses", o.matcher.num_poses, "Random poses per match (--matcher index)")->capture_default_str();
+  cmd->add_option("--threshold", o.matcher.acceptance_threshold,
+                  "Matching index acceptance threshold (--matcher index)")
+      ->capture_default_str();
+  cmd->add_option("--field-sigma", o.likelihood.field.sigma_m,
+                  "Likelihood field sigma [m] (--matcher likelihood; CARMEN logs: 0.05)")
       ->capture_default_str();
   cmd->add_option("--match-every-m", o.match_every_m, "Match after this distance [m] (CARMEN: every scan)")
       ->capture_default_str();
@@ -185,7 +206,7 @@ const RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--update-every-m", o.update_every_m, "Map update period [m] (paper: 5)")
       ->capture_default_str();
   cmd->add_option("--delta", o.map_update.delta, "Eq. 2 delta (paper: 6)")->capture_default_str();
-  cmd->add_option("--max-points", o.max_points, "Occupancy vector points kept per match (0: all)")
+  cmd->add_option("--max-points", o.max_points, "Occupancy vector points kept per match (0: all; --matcher index)")
       ->capture_default_str();
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();

@@ -17,6 +17,7 @@
 #include "perennial/localization/carmen_inputs.hpp"
 #include "perennial/mapping/build_map.hpp"
 #include "perennial/mapping/carmen_log.hpp"
+#include "perennial/mapping/carmen_motion.hpp"
 
 namespace perennial::localization {
 namespace {
@@ -105,38 +106,46 @@ TEST(CarmenInputsTest, LocalizeWithoutInitialPoseSaysItNeedsOne) {
 
 TEST(CarmenInputsTest, ReversingStepsTakeTheSignOfTheOdomVelocity) {
   // As fr079 logs it: the pose advances along the heading while tv says the robot reverses.
-  const auto odom = [](double x, double tv, double stamp) {
-    return fmt::format("ODOM {} 0 0 {} 0 0 {} nohost 0\n", x, tv, stamp);
+  const auto log_text = [](bool with_tv) {
+    const auto odom = [](double x, double tv, double stamp) {
+      return fmt::format("ODOM {} 0 0 {} 0 0 {} nohost 0\n", x, tv, stamp);
+    };
+    std::string text;
+    for (int i = 0; i < 6; ++i) {
+      const double tv = !with_tv ? 0.0 : i < 3 ? 0.5 : -0.5;  // forward, then backwards
+      text += odom(0.1 * i, tv, 1.0 + 0.2 * i - 0.05) + flaser(0.1 * i, 0, 0, 1.0 + 0.2 * i);
+    }
+    return text + "ODOM 0.6 0 0 0 0 0 2.2 nohost 0\n" + flaser(0.6, 0, 0, 2.2);  // stopped: no sign to trust
   };
-  std::string text;
-  for (int i = 0; i < 6; ++i) {
-    const double tv = i < 3 ? 0.5 : -0.5;  // forward, then backwards
-    text += odom(0.1 * i, tv, 1.0 + 0.2 * i - 0.05) + flaser(0.1 * i, 0, 0, 1.0 + 0.2 * i);
-  }
-  text += "ODOM 0.6 0 0 0 0 0 2.2 nohost 0\n" + flaser(0.6, 0, 0, 2.2);  // stopped: no sign to trust
-  std::istringstream a(text), b(text);
+  std::istringstream a(log_text(true));
   const mapping::CarmenLog log = mapping::read_carmen_log(a, "reverse.clf");
-  const std::vector<CarmenVelocity> v = read_carmen_velocities(b, "reverse.clf");
-  ASSERT_EQ(v.size(), 7u);
-  EXPECT_DOUBLE_EQ(v[3].tv, -0.5);
-  EXPECT_DOUBLE_EQ(v[3].stamp, 1.55);
-  const CarmenInputs in = carmen_inputs_from_log(log, "reverse.clf", carmen_localizer_options(), v);
+  ASSERT_EQ(log.odometry.size(), 7u);
+  EXPECT_DOUBLE_EQ(log.odometry[3].tv, -0.5);
+  EXPECT_DOUBLE_EQ(log.odometry[3].stamp, 1.55);
+  const CarmenInputs in = carmen_inputs_from_log(log, "reverse.clf", carmen_localizer_options());
   ASSERT_EQ(in.day.odometry.size(), 6u);
   // Step i runs from scan i to i + 1; the ODOM messages stamped between them give its direction.
   for (std::size_t i = 0; i < 6; ++i)
     EXPECT_NEAR(in.day.odometry[i].ds, i < 2 ? 0.1 : i < 5 ? -0.1 : 0.1, 1e-9) << i;
   EXPECT_EQ(in.steps_reversed, 3u);
-  // Without velocities (or with all of them 0, as intel and aces) the poses alone decide.
-  const CarmenInputs plain = carmen_inputs_from_log(log, "reverse.clf", carmen_localizer_options());
+  // The same motion as poses (what build-map chains): back to -0.1 m, then forward again.
+  const mapping::CarmenMotion motion = mapping::carmen_motion(log, "reverse.clf");
+  const double x[] = {0.0, 0.1, 0.2, 0.1, 0.0, -0.1, 0.0};
+  ASSERT_EQ(motion.odometry.size(), 7u);
+  for (std::size_t i = 0; i < 7; ++i) EXPECT_NEAR(motion.odometry[i].x, x[i], 1e-9) << i;
+  // With all velocities 0 (as intel and aces log them) the poses alone decide.
+  std::istringstream b(log_text(false));
+  const CarmenInputs plain =
+      carmen_inputs_from_log(mapping::read_carmen_log(b, "plain.clf"), "plain.clf", carmen_localizer_options());
   for (const auto& s : plain.day.odometry) EXPECT_NEAR(s.ds, 0.1, 1e-9);
   EXPECT_EQ(plain.steps_reversed, 0u);
 
-  std::istringstream bad("ODOM 1 2 3 x\n");
+  std::istringstream bad(flaser(0, 0, 0, 1.0) + "ODOM 1 2 3 x 0 0 1.1 nohost 0\n");
   try {
-    (void)read_carmen_velocities(bad, "bad.clf");
+    (void)mapping::read_carmen_log(bad, "bad.clf");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.clf:1:"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.clf:2:"), std::string::npos) << e.what();
   }
 }
 
@@ -157,13 +166,14 @@ struct ExcerptRun {
   ReferenceComparison reference;
   LocalizerCounters counters;
   std::size_t steps_reversed = 0;
+  ScanRecord last;  ///< the latest-stamped scan
 };
 
 /// Map from the GMapping poses of the excerpt, localization of its scans from the first reference pose
-/// (with the likelihood-field tracker, or eq. 1's localizer).
+/// (with the likelihood-field matcher, or eq. 1's).
 ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool likelihood = false) {
   const std::string text = excerpt_text(name, scans);
-  std::istringstream log_text(text), velocity_text(text);
+  std::istringstream log_text(text);
   const mapping::CarmenLog log = mapping::read_carmen_log(log_text, name);
   const std::filesystem::path poses = kCarmen / (name + ".gmapping_poses_rawts.txt");
   const std::filesystem::path map_dir =
@@ -174,14 +184,15 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool lik
   bo.poses = poses;
   (void)mapping::build_map_from_carmen(log, map_dir, bo);
 
-  const LocalizerOptions lo = carmen_localizer_options();
-  const CarmenInputs in =
-      carmen_inputs_from_log(log, name + ".clf", lo, read_carmen_velocities(velocity_text, name));
+  LocalizerOptions base;
+  base.matcher_kind = likelihood ? matching::MatcherKind::kLikelihoodField : matching::MatcherKind::kMatchingIndex;
+  const LocalizerOptions lo = carmen_localizer_options(base);
+  const CarmenInputs in = carmen_inputs_from_log(log, name + ".clf", lo);
   const filter::Trajectory reference = mapping::read_pose_file(poses);
   DriveOptions d;
   d.localizer = lo;
   d.initial_pose = filter::TimedPose{drive_time_of(in, reference[0].stamp), reference[0].pose};
-  DriveResult r = likelihood ? localize_carmen_likelihood(in, map_dir, d) : localize_day(in.day, map_dir, d);
+  DriveResult r = localize_day(in.day, map_dir, d);
   restore_log_stamps(in, r);
   std::filesystem::remove_all(map_dir);
 
@@ -198,6 +209,7 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool lik
   out.reference = compare_with_reference(r.records, reference, lo.divergence_m);
   out.counters = r.summary.counters;
   out.steps_reversed = in.steps_reversed;
+  out.last = r.records.back();
   return out;
 }
 
@@ -239,6 +251,22 @@ TEST(CarmenLocalizeRealTest, Fr079ExcerptThroughItsReversingAndTurns) {
   EXPECT_EQ(r.reference.over_divergence, 0u);
   EXPECT_LT(r.reference.position_m.max, 0.4);
   EXPECT_GT(r.counters.accepted, r.counters.matches * 9 / 10);
+}
+
+TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoopsTrajectory) {
+  if (!std::filesystem::exists(kCarmen / "fr079.clf.bz2"))
+    GTEST_SKIP() << "needs " << (kCarmen / "fr079.clf.bz2").string() << " (the shared carmen data)";
+  // The likelihood field had its own localization loop (localize_carmen_likelihood) before it became a
+  // matcher of the Localizer. That loop's trajectory of the first 420 scans of fr079 (`perennial localize
+  // --matcher likelihood`, trajectory.tum): 419 scans matched and accepted, one gate yield, last pose:
+  const ExcerptRun r = localize_excerpt("fr079", 420, /*likelihood=*/true);
+  EXPECT_EQ(r.counters.scans, 419u);
+  EXPECT_EQ(r.counters.accepted, 419u);
+  EXPECT_EQ(r.counters.gate_yields, 1u);
+  EXPECT_DOUBLE_EQ(r.last.stamp, 1301.780599);
+  EXPECT_NEAR(r.last.estimate.x, -16.543792, 1e-6);
+  EXPECT_NEAR(r.last.estimate.y, 1.013268, 1e-6);
+  EXPECT_NEAR(r.last.estimate.yaw, 2.0 * std::atan2(0.997320575, 0.073155110), 1e-8);  // TUM qz, qw
 }
 
 }  // namespace

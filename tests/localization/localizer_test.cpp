@@ -67,7 +67,7 @@ TEST(Localizer, AReusedSubMapGivesTheSameMatchesAsAFreshOneAndAMapUpdateRenewsIt
       const auto& a = fresh.records[i];
       const auto& b = kept.records[i];
       ASSERT_EQ(a.accepted, b.accepted) << name << " scan " << i;
-      ASSERT_DOUBLE_EQ(a.index, b.index) << name << " scan " << i;
+      ASSERT_DOUBLE_EQ(a.score, b.score) << name << " scan " << i;
       ASSERT_NEAR(a.estimate.x, b.estimate.x, 1e-9) << name << " scan " << i;
       ASSERT_NEAR(a.estimate.y, b.estimate.y, 1e-9) << name << " scan " << i;
       ASSERT_NEAR(a.estimate.yaw, b.estimate.yaw, 1e-12) << name << " scan " << i;

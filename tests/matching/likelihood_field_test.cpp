@@ -122,7 +122,7 @@ TEST(LikelihoodMatch, RecoversAKnownOffsetOnSharpAndDoubledWalls) {
       // A prediction off by up to ~0.15 m and ~2.3 deg.
       const Pose2 predicted{truth.x + 0.15 * std::cos(k), truth.y + 0.15 * std::sin(k),
                             truth.yaw + 0.04 * std::sin(3 * k)};
-      const LikelihoodMatch r = match_likelihood_field(f, pts, predicted, P, LikelihoodMatcherOptions{}, rng);
+      const MatchResult r = match_likelihood_field(f, pts, predicted, P, LikelihoodMatcherOptions{}, rng);
       EXPECT_TRUE(r.accepted) << doubled << " " << k << " score " << r.score;
       const double e = std::hypot(r.pose.x - truth.x, r.pose.y - truth.y);
       const double eyaw = std::abs(normalize_angle(r.pose.yaw - truth.yaw));
@@ -145,7 +145,7 @@ TEST(LikelihoodMatch, AScanOfSomewhereElseIsRejected) {
         {static_cast<float>(0.6 * std::cos(i * 0.0349)), static_cast<float>(0.6 * std::sin(i * 0.0349))});
   std::mt19937_64 rng(3);
   const Eigen::Matrix3d P = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.01 * 0.01).asDiagonal();
-  const LikelihoodMatch r =
+  const MatchResult r =
       match_likelihood_field(f, pts, {4.0, 3.0, 0.0}, P, LikelihoodMatcherOptions{}, rng);
   EXPECT_FALSE(r.accepted) << r.score;
   EXPECT_LT(r.score, LikelihoodMatcherOptions{}.acceptance_score);

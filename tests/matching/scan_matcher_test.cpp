@@ -44,12 +44,12 @@ TEST(ScanMatcher, RecoversAKnownOffsetBelowTheCellSize) {
     const map::SubMap sub = map::SubMap::assemble(m.cache, {predicted.x, predicted.y}, 45.0);
     Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
     P.diagonal() << 0.15 * 0.15, 0.15 * 0.15, 0.01 * 0.01;
-    const ScanMatch r = ScanMatcher().match(sub, scan, predicted, P, rng);
-    ASSERT_TRUE(r.accepted) << "index " << r.index;
+    const MatchResult r = ScanMatcher().match(sub, scan, predicted, P, rng);
+    ASSERT_TRUE(r.accepted) << "index " << r.score;
     EXPECT_TRUE(r.refined) << "the sub-cell refinement did not converge";
     worst_xy = std::max(worst_xy, std::hypot(r.pose.x - truth.x, r.pose.y - truth.y));
     worst_yaw = std::max(worst_yaw, std::abs(normalize_angle(r.pose.yaw - truth.yaw)));
-    EXPECT_GT(r.index, 0.70);
+    EXPECT_GT(r.score, 0.70);
     // The covariance is the match's own: small but not below the floors, and symmetric positive definite.
     EXPECT_GT(r.covariance.determinant(), 0.0);
     EXPECT_LT(std::sqrt(r.covariance(0, 0)), 0.10);
@@ -72,9 +72,9 @@ TEST(ScanMatcher, RejectsUnderTheThreshold) {
   const OccupancyVector scan = other.scan(truth, 1800, 0.01, rng);
   m.cache.require_disc({truth.x, truth.y}, 45.0);
   const map::SubMap sub = map::SubMap::assemble(m.cache, {truth.x, truth.y}, 45.0);
-  const ScanMatch r = ScanMatcher().match(sub, scan, truth, Eigen::Matrix3d::Identity() * 0.01, rng);
-  EXPECT_FALSE(r.accepted) << "index " << r.index;
-  EXPECT_LT(r.index, ScanMatcherOptions{}.acceptance_threshold);
+  const MatchResult r = ScanMatcher().match(sub, scan, truth, Eigen::Matrix3d::Identity() * 0.01, rng);
+  EXPECT_FALSE(r.accepted) << "index " << r.score;
+  EXPECT_LT(r.score, ScanMatcherOptions{}.acceptance_threshold);
 }
 
 /// Two peaks: the scan's pattern drawn at the true pose with 3 % of its cells missing, and drawn whole 0.6 m
@@ -111,12 +111,12 @@ TEST(ScanMatcher, ThePeakNearestThePredictionWinsUnlessAFartherOneIsClearlyHighe
   ScanMatcherOptions o;
   o.refiner.max_iterations = 0;  // the lattice peak itself
   o.climb_switch_margin = 0.05;  // the default: a 3 % higher peak 0.6 m away does not win
-  const ScanMatch near = ScanMatcher(o).match(sub, scan, predicted, P, rng);
-  EXPECT_LT(std::abs(near.pose.x), 0.15) << "x " << near.pose.x << " index " << near.index;
+  const MatchResult near = ScanMatcher(o).match(sub, scan, predicted, P, rng);
+  EXPECT_LT(std::abs(near.pose.x), 0.15) << "x " << near.pose.x << " index " << near.score;
   o.climb_switch_margin = 0.0;  // the highest climbed peak wins (the localizer's first match of a drive)
-  const ScanMatch high = ScanMatcher(o).match(sub, scan, predicted, P, rng);
-  EXPECT_NEAR(high.pose.x, 0.6, 0.15) << "index " << high.index << " vs " << near.index;
-  EXPECT_GT(high.index, near.index);
+  const MatchResult high = ScanMatcher(o).match(sub, scan, predicted, P, rng);
+  EXPECT_NEAR(high.pose.x, 0.6, 0.15) << "index " << high.score << " vs " << near.score;
+  EXPECT_GT(high.score, near.score);
   o.climb_switch_margin = -0.1;
   EXPECT_THROW(ScanMatcher{o}, OptionsError);
 }

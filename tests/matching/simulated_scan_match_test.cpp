@@ -64,8 +64,8 @@ TEST(SimulatedScanMatch, RecoversAKnownOffsetWithinOneCentimetreAndATenthOfADegr
     ASSERT_TRUE(truth.has_value());
     cache.require_disc({truth->x, truth->y}, 43.5);
     const map::SubMap sub = map::SubMap::assemble(cache, {truth->x, truth->y}, 43.5);
-    const matching::ScanMatch own = matcher.match(sub, scan, *truth, tight, rng);
-    ASSERT_TRUE(own.accepted) << "scan " << k << " index " << own.index;
+    const matching::MatchResult own = matcher.match(sub, scan, *truth, tight, rng);
+    ASSERT_TRUE(own.accepted) << "scan " << k << " index " << own.score;
     const double e_truth = std::hypot(own.pose.x - truth->x, own.pose.y - truth->y);
     EXPECT_LT(e_truth, 0.09) << "scan " << k << ": the optimum is far from the truth";
     worst_truth = std::max(worst_truth, e_truth);
@@ -73,12 +73,12 @@ TEST(SimulatedScanMatch, RecoversAKnownOffsetWithinOneCentimetreAndATenthOfADegr
     ++scans;
     for (const Pose2& off : offsets) {
       const Pose2 predicted{truth->x + off.x, truth->y + off.y, truth->yaw + off.yaw};
-      const matching::ScanMatch m = matcher.match(sub, scan, predicted, covariance, rng);
-      EXPECT_TRUE(m.accepted) << "scan " << k << " index " << m.index;
+      const matching::MatchResult m = matcher.match(sub, scan, predicted, covariance, rng);
+      EXPECT_TRUE(m.accepted) << "scan " << k << " index " << m.score;
       const double e_xy = std::hypot(m.pose.x - own.pose.x, m.pose.y - own.pose.y);
       const double e_yaw = std::abs(normalize_angle(m.pose.yaw - own.pose.yaw)) * 180.0 / M_PI;
-      EXPECT_LT(e_xy, 0.01) << "index " << m.index << " vs own " << own.index << " second "
-                            << m.second_best_index << " scan " << k << " at t=" << scan.stamp << " offset ("
+      EXPECT_LT(e_xy, 0.01) << "index " << m.score << " vs own " << own.score << " second "
+                            << m.second_best_score << " scan " << k << " at t=" << scan.stamp << " offset ("
                             << off.x << ", " << off.y << ", " << off.yaw << ")";
       EXPECT_LT(e_yaw, 0.1) << "scan " << k << " at t=" << scan.stamp;
       worst_xy = std::max(worst_xy, e_xy);

@@ -54,10 +54,10 @@ TEST(WideSearch, FindsAKidnappedPoseMetresAwayWithAnyHeading) {
   const map::SubMap sub = map::SubMap::assemble(m.cache, guess, 55.0);
   const WideSearchResult r = wide_search(sub, scan, guess, -2.0, o, ScanMatcher(), rng);
   ASSERT_TRUE(r.found);
-  EXPECT_TRUE(r.best.accepted) << r.best.index;
+  EXPECT_TRUE(r.best.accepted) << r.best.score;
   EXPECT_LT(std::hypot(r.best.pose.x - truth.x, r.best.pose.y - truth.y), 0.05);
   EXPECT_LT(std::abs(normalize_angle(r.best.pose.yaw - truth.yaw)), 0.01);
-  EXPECT_GT(r.best.index, r.runner_up_index) << "the answer is not unique";
+  EXPECT_GT(r.best.score, r.runner_up_index) << "the answer is not unique";
   EXPECT_GT(r.coarse_evaluations, 100000);
 }
 

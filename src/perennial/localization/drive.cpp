@@ -35,6 +35,8 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.day = in.name;
   s.update_mode = to_string(options.localizer.update);
   s.truth_source = in.truth_source;
+  s.matcher = matching::to_string(options.localizer.matcher_kind);
+  s.score_kind = matching::score_name(options.localizer.matcher_kind);
   s.ground_truth_rms_m = in.rtk_rms_vs_truth_m;
   s.warnings = in.warnings;
   s.pcap_packets_skipped = in.pcap_packets_skipped;
@@ -100,7 +102,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
     ScanRecord r;
     r.stamp = o.stamp;
     r.estimate = o.estimate;
-    r.index = o.index;
+    r.score = o.score;
     r.matched = o.matched;
     r.accepted = o.accepted;
     r.map_updated = o.map_updated;
@@ -128,7 +130,10 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.stage_seconds.push_back({"read pcap, occupancy vectors", in.decode_seconds});
   s.stage_seconds.push_back({"occupancy vectors on demand", on_demand_s});
   s.stage_seconds.push_back({"occupancy vector thinning", localizer->stage_times().occupancy_vector});
-  s.stage_seconds.push_back({"sub-maps", localizer->stage_times().sub_map});
+  s.stage_seconds.push_back({options.localizer.matcher_kind == matching::MatcherKind::kLikelihoodField
+                                 ? "sub-maps, likelihood fields"
+                                 : "sub-maps",
+                             localizer->stage_times().sub_map});
   s.stage_seconds.push_back({"matching", localizer->stage_times().matching});
   s.stage_seconds.push_back({"map update", localizer->stage_times().map_update});
   s.stage_seconds.push_back({"recovery (wide search)", localizer->stage_times().recovery});

@@ -32,7 +32,7 @@ struct ScanRecord {
   Pose2 estimate;
   std::optional<Pose2> truth;
   evaluation::PoseError error;
-  double index = 0.0;
+  double score = 0.0;  ///< the match's score (DriveSummary::score_kind says which)
   bool matched = false;
   bool accepted = false;
   bool map_updated = false;
@@ -43,6 +43,8 @@ struct DriveSummary {
   std::string day;
   std::string update_mode;
   std::string truth_source;  ///< "simulator" (true_pose.csv) or "rtk_filter"
+  std::string matcher = "index";            ///< matching::to_string(MatcherKind)
+  std::string score_kind = "matching_index";  ///< what ScanRecord::score is: matching::score_name(MatcherKind)
   std::size_t scans = 0;
   LocalizerCounters counters;
   evaluation::Summary lateral;

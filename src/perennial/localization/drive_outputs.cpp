@@ -28,17 +28,18 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   for (const auto& r : result.records) poses.push_back({r.stamp, r.estimate});
   evaluation::write_tum_file(out_dir / "trajectory.tum", poses);
 
-  std::string csv =
+  // The score column is named by what it is: eq. 1's matching_index or the likelihood_score.
+  std::string csv = fmt::format(
       "stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m,true_y_m,true_yaw_rad,lateral_m,longitudinal_m,yaw_error_"
-      "rad,"
-      "matching_index,matched,accepted,map_updated,integrity\n";
+      "rad,{},matched,accepted,map_updated,integrity\n",
+      result.summary.score_kind);
   for (const auto& r : result.records) {
     const auto opt = [&](double v) { return r.truth ? fmt::format("{:.4f}", v) : std::string("nan"); };
     csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{},{}\n", r.stamp,
                        r.estimate.x, r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0),
                        opt(r.truth ? r.truth->y : 0), r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan",
                        opt(r.error.lateral), opt(r.error.longitudinal),
-                       r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.index, int(r.matched),
+                       r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.score, int(r.matched),
                        int(r.accepted), int(r.map_updated), to_string(r.state));
   }
   io::write_file_atomically(out_dir / "errors.csv", csv);
@@ -50,6 +51,8 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "day" << YAML::Value << s.day;
   out << YAML::Key << "update" << YAML::Value << s.update_mode;
   out << YAML::Key << "truth" << YAML::Value << s.truth_source;
+  out << YAML::Key << "matcher" << YAML::Value << s.matcher;
+  out << YAML::Key << "score_kind" << YAML::Value << s.score_kind;
   emit_summary(out, "lateral_m", s.lateral);
   emit_summary(out, "longitudinal_m", s.longitudinal);
   emit_summary(out, "yaw_deg", s.yaw_deg);

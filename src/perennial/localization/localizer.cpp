@@ -32,12 +32,8 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
                      double initial_stamp)
     : cache_(cache),
       options_(options),
-      matcher_(matcher_options(options)),
-      first_matcher_([&] {
-        matching::ScanMatcherOptions m = matcher_options(options);
-        m.climb_switch_margin = 0.0;
-        return m;
-      }()),
+      matcher_(matching::make_map_matcher(options.matcher_kind, matcher_options(options), options.likelihood)),
+      recovery_matcher_(matcher_options(options)),
       filter_(options.filter),
       rng_(options.seed),
       last_match_stamp_(initial_stamp),
@@ -48,7 +44,6 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
         return o;
       }()) {
   options_.validate();
-  if (!(options_.submap_reuse_m >= 0.0)) throw OptionsError("submap_reuse_m must be >= 0");
   filter_.initialize(initial_pose, options_.initial_covariance);
 }
 
@@ -75,8 +70,10 @@ OccupancyVector Localizer::thinned(const OccupancyVector& scan) {
     out.points.push_back(p);
     if (has_from) out.free_from.push_back(scan.free_from[i]);
   }
-  // Even thinning (every k-th point in firing order keeps the azimuth coverage of every laser).
-  if (options_.max_points > 0 && out.points.size() > options_.max_points) {
+  // Even thinning (every k-th point in firing order keeps the azimuth coverage of every laser); eq. 1 only:
+  // the likelihood matcher samples on its own subset and refines on every point.
+  if (options_.matcher_kind == matching::MatcherKind::kMatchingIndex && options_.max_points > 0 &&
+      out.points.size() > options_.max_points) {
     const double step = static_cast<double>(out.points.size()) / static_cast<double>(options_.max_points);
     std::vector<Point2f> kept;
     std::vector<float> kept_from;
@@ -150,18 +147,18 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
   const auto t1 = Clock::now();
   const map::SubMap& sub = sub_map_around({predicted.x, predicted.y}, radius);
   const auto t2 = Clock::now();
-  const matching::ScanMatch m = (counters_.matches == 0 ? first_matcher_ : matcher_)
-                                    .match(sub, v, predicted, filter_.pose_covariance(), rng_);
+  const matching::MatchResult m = matcher_->match(v, predicted, filter_.pose_covariance(), rng_);
   times_.sub_map += std::chrono::duration<double>(t2 - t1).count();
   times_.matching += seconds_since(t2);
-  out.index = m.index;
+  out.score = m.score;
   ++counters_.matches;
   bool gate_refused = false;
   if (m.accepted) {
     filter::PoseUpdate u = filter_.update_pose(m.pose, m.covariance);
-    if (!u.accepted && !options_.integrity.enabled && ++gated_run_ >= options_.gate_yield_after) {
+    if (!u.accepted && !options_.integrity.enabled && ++gated_run_ >= options_.gate_yield_after &&
+        m.score >= options_.yield_min_score) {
       // The gate refused good-looking matches too often: trust the map over the filter this once,
-      // with the covariance widened to what the innovation says.
+      // with the covariance widened to what the innovation says (not on a weak fit: yield_min_score).
       u = filter_.update_pose(m.pose, m.covariance + u.innovation_covariance);
       if (!u.accepted) {
         filter_.initialize(m.pose, m.covariance + filter_.pose_covariance());
@@ -189,7 +186,7 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
   bool suspicious = false;
   if (options_.integrity.enabled) {
     MatchEvidence e;
-    e.index = m.index;
+    e.index = m.score;  // the monitor compares it with its own recent median: any matcher's score will do
     e.above_threshold = m.accepted;
     e.gate_refused = gate_refused;
     const matching::MatchingIndexResult on_mask =
@@ -243,12 +240,12 @@ const map::SubMap& Localizer::sub_map_around(Vec2 center, double radius) {
   // The tiles of the disc count as used at every match (the cache's eviction sees the same use either way).
   cache_.require_disc(center, radius);
   if (sub_map_valid_) {
-    // Holds the rectangle SubMap::assemble(cache_, center, radius) would make: same cells, same values.
-    const map::TileGrid& grid = cache_.grid();
-    const map::CellIndex lo = grid.cell_of({center.x - radius, center.y - radius});
-    const map::CellIndex hi = grid.cell_of({center.x + radius, center.y + radius});
-    const map::CellIndex o = sub_map_.origin();
-    if (lo.x >= o.x && lo.y >= o.y && hi.x < o.x + sub_map_.width() && hi.y < o.y + sub_map_.height())
+    // Holds the square of `radius` around `center`, which is what SubMap::assemble(cache_, center, radius)
+    // would make: same cells, same values.
+    const Vec2 o = sub_map_.origin_m();
+    const double w = sub_map_.width() * sub_map_.resolution(), h = sub_map_.height() * sub_map_.resolution();
+    if (center.x - radius >= o.x && center.y - radius >= o.y && center.x + radius <= o.x + w &&
+        center.y + radius <= o.y + h)
       return sub_map_;
   }
   const double wide = radius + options_.submap_reuse_m;
@@ -256,6 +253,7 @@ const map::SubMap& Localizer::sub_map_around(Vec2 center, double radius) {
   sub_map_ = map::SubMap::assemble(cache_, center, wide);
   sub_map_valid_ = true;
   ++sub_maps_assembled_;
+  matcher_->use_sub_map(sub_map_);  // the likelihood field of this sub-map, once
   return sub_map_;
 }
 
@@ -282,7 +280,7 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   w.radius_m = radius;
   w.yaw_half_range_rad = r.yaw_half_range_rad;
   const matching::WideSearchResult res =
-      matching::wide_search(sub, v, center, estimate.yaw, w, matcher_, rng_);
+      matching::wide_search(sub, v, center, estimate.yaw, w, recovery_matcher_, rng_);
   if (!res.found || !res.best.accepted) return false;
   const double gps_gate =
       hint ? std::max(options_.integrity.gps_gate_m, options_.integrity.gps_gate_sigmas * hint->sigma_m)
@@ -293,7 +291,7 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   if (hint && !near_fix(res.best.pose)) return false;
   // Two answers alike: wait for a better place (with a fix, only a rival the fix allows counts).
   const bool rival = res.runner_up_index > 0.0 && (!hint || near_fix(res.runner_up));
-  if (rival && res.best.index - res.runner_up_index < r.min_margin) return false;
+  if (rival && res.best.score - res.runner_up_index < r.min_margin) return false;
   // Without a GPS fix to agree with, the fixed structures must: the answer has to put a usual share of the
   // scan on them (with a fix, the place may simply have few of them).
   if (const auto level = integrity_.baseline_fixed_share();

@@ -1,9 +1,12 @@
 #pragma once
 // The localizer of the paper (section V), one scan at a time: odometry predicts the Kalman filter; after
 // a distance or a time the occupancy vector is matched on the sub-map around the prediction and, when the
-// matching index passes the threshold, the match updates the filter; every 5 m of accepted matching the
-// map frame at the estimated pose updates the tiles (eq. 2), never while matches are being rejected.
-// No file I/O here: the drive pipeline (drive.hpp) feeds it.
+// match passes its threshold, it updates the filter; every 5 m of accepted matching the map frame at the
+// estimated pose updates the tiles (eq. 2), never while matches are being rejected. The matcher is an
+// option (LocalizerOptions::matcher_kind): the paper's eq. 1 or the likelihood field, with the same
+// filter, gate, integrity monitor and map update around either. No file I/O here: the drive pipeline
+// (drive.hpp) feeds it.
+#include <memory>
 #include <optional>
 #include <random>
 #include <string>
@@ -24,7 +27,7 @@ struct ScanOutcome {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   bool matched = false;   ///< a match was attempted at this scan
   bool accepted = false;  ///< ... and fed to the filter
-  double index = 0.0;     ///< matching index of the best pose (0 when not matched)
+  double score = 0.0;     ///< the match's score (MatchResult::score; 0 when not matched)
   bool map_updated = false;
   std::size_t points = 0;                            ///< occupancy vector points used
   IntegrityState state = IntegrityState::kTracking;  ///< after this scan
@@ -51,7 +54,7 @@ struct LocalizerCounters {
   std::size_t scans = 0;
   std::size_t matches = 0;
   std::size_t accepted = 0;
-  std::size_t rejected_threshold = 0;  ///< index under the threshold
+  std::size_t rejected_threshold = 0;  ///< score under the matcher's threshold
   std::size_t rejected_gate = 0;       ///< the filter's innovation gate refused the match
   std::size_t gate_yields = 0;         ///< times the gate yielded after gate_yield_after refusals
   std::size_t map_updates = 0;
@@ -108,7 +111,8 @@ class Localizer {
   bool try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp);
   void track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out);
   /// The sub-map holding the square of `radius` around `center`: the kept one when it holds it and the map
-  /// has not changed since, else a new one, `submap_reuse_m` wider (LocalizerOptions::submap_reuse_m).
+  /// has not changed since, else a new one, `submap_reuse_m` wider (LocalizerOptions::submap_reuse_m),
+  /// handed to the matcher (MapMatcher::use_sub_map).
   const map::SubMap& sub_map_around(Vec2 center, double radius);
   /// Keeps `v`, placed at `placed`, for the next match's scan overlap (integrity evidence).
   void remember_for_overlap(const OccupancyVector& v, const Pose2& placed, double stamp);
@@ -117,10 +121,8 @@ class Localizer {
   map::SubMap sub_map_;         ///< kept between matches (sub_map_around)
   bool sub_map_valid_ = false;  ///< false after a map update or a recovery
   LocalizerOptions options_;
-  matching::ScanMatcher matcher_;
-  /// The drive's first match: no estimate yet to stay near, so the highest climbed peak wins
-  /// (ScanMatcherOptions::climb_switch_margin = 0).
-  matching::ScanMatcher first_matcher_;
+  std::unique_ptr<matching::MapMatcher> matcher_;  ///< options_.matcher_kind
+  matching::ScanMatcher recovery_matcher_;         ///< eq. 1: refines the wide search's candidates
   filter::PoseFilter filter_;
   std::mt19937_64 rng_;
   double last_match_stamp_;

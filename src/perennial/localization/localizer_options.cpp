@@ -30,10 +30,15 @@ void LocalizerOptions::validate() const {
     throw OptionsError("match_every_m and match_every_s must be > 0");
   if (!(update_every_m > 0.0)) throw OptionsError("update_every_m must be > 0");
   if (!(max_point_range_m > 1.0)) throw OptionsError("max_point_range_m must be > 1 m");
+  if (!(car_body_margin_m >= 0.0)) throw OptionsError("car_body_margin_m must be >= 0");
   if (alpha_masked < 0.0) throw OptionsError("alpha_masked must be >= 0");
   if (map_update.delta < 0 || map_update.delta > 100)
     throw OptionsError("map update delta must be in 0..100");
   matcher.validate();
+  likelihood.validate();
+  if (!(yield_min_score >= 0.0)) throw OptionsError("yield_min_score must be >= 0");
+  if (!(submap_margin_m >= 0.0) || !(submap_reuse_m >= 0.0))
+    throw OptionsError("submap_margin_m and submap_reuse_m must be >= 0");
   integrity.validate();
   recovery.search.validate();
   if (!(recovery.attempt_every_s >= 0.0)) throw OptionsError("recovery attempt_every_s must be >= 0");

@@ -5,11 +5,14 @@
 #include <optional>
 #include <vector>
 
+#include "perennial/core/car_body.hpp"
 #include "perennial/filter/odometry.hpp"
 #include "perennial/filter/pose_filter.hpp"
 #include "perennial/localization/integrity.hpp"
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/tile_cache.hpp"
+#include "perennial/matching/likelihood_field.hpp"
+#include "perennial/matching/map_matcher.hpp"
 #include "perennial/matching/scan_matcher.hpp"
 #include "perennial/matching/wide_search.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
@@ -47,14 +50,19 @@ struct LocalizerOptions {
   double update_every_m = 5.0;  ///< map update period (paper: 5 m)
   map::MapUpdateOptions map_update;  ///< delta = 6 (paper)
   double max_point_range_m = 40.0;   ///< points farther than this are not matched (sparse, blurred)
-  double submap_margin_m = 3.0;      ///< sub-map radius = max_point_range_m + margin
+  double car_body_margin_m = kCarBodyMarginM;  ///< returns within this of the car's body are dropped [m]
+  /// The sub-map must hold the disc of radius max_point_range_m + this around the prediction. The
+  /// likelihood field needs at least its max_distance_m here (an obstacle beyond the sub-map is unseen).
+  double submap_margin_m = 3.0;
   /// The sub-map is assembled this much wider and reused by the following matches while the disc they
   /// need (radius max_point_range_m + submap_margin_m around the prediction) stays inside it and the map
   /// has not changed (a map update, a recovery): every cell a fresh sub-map would hold reads the same
   /// (only a point beyond a fresh one's edge, more than submap_margin_m past the scan range, would read
   /// its cell instead of unknown). 0: no wider (kept only while the car stands). Must be >= 0.
   double submap_reuse_m = 6.0;
-  std::size_t max_points = 6000;  ///< occupancy vector thinned to at most this many points (0: all)
+  /// Eq. 1 matcher only: the occupancy vector thinned to at most this many points (0: all). The
+  /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
+  std::size_t max_points = 6000;
   double divergence_m = 1.0;      ///< "diverged" when the position error ever exceeds this [m]
   /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Measured: 1 m /
   /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
@@ -64,10 +72,17 @@ struct LocalizerOptions {
   /// yields once (a filter that refuses every match can never recover from its own error). With integrity
   /// on, refusals make the vehicle lost and the recovery's wide search decides instead.
   std::size_t gate_yield_after = 5;
+  /// ... and only for a match whose score (MatchResult::score) is at least this (0: any match).
+  double yield_min_score = 0.0;
   IntegrityOptions integrity;  ///< lost or not (integrity.hpp)
   RecoveryOptions recovery;
   std::uint64_t seed = 1;  ///< the matcher's random poses
+  /// The map matcher (matching/map_matcher.hpp): eq. 1 (the paper's) or the likelihood field.
+  matching::MatcherKind matcher_kind = matching::MatcherKind::kMatchingIndex;
+  /// Eq. 1 matcher (matcher_kind kMatchingIndex; the recovery's wide search refines with it either way).
   matching::ScanMatcherOptions matcher;
+  /// Likelihood-field matcher (matcher_kind kLikelihoodField). Field sigma 0.10 m: the tiles' cell.
+  matching::LikelihoodMatcherOptions likelihood;
   filter::PoseFilterOptions filter = [] {
     filter::PoseFilterOptions f;
     f.gate_probability = 0.999;  // a match far outside the filter's belief is an outlier, not a correction

@@ -156,7 +156,7 @@ CarmenLog read_carmen_log(std::istream& in, std::string_view source, const Carme
     } else if (kind == "ODOM") {
       ++rep.odom;
       if (f.size() < 8) f.fail("ODOM message cut short (need x y theta tv rv accel timestamp)");
-      CarmenOdometry o{f.num(7), {f.num(1), f.num(2), normalize_angle(f.num(3))}};
+      CarmenOdometry o{f.num(7), {f.num(1), f.num(2), normalize_angle(f.num(3))}, f.num(4), f.num(5)};
       if (o.stamp <= last_odom) ++rep.odom_stamps_backwards;
       last_odom = o.stamp;
       log.odometry.push_back(o);

@@ -48,8 +48,10 @@ struct CarmenScan {
 };
 
 struct CarmenOdometry {
-  double stamp = 0.0;
+  double stamp = 0.0;  ///< ipc timestamp [s] (the laser stamps' clock)
   Pose2 pose;
+  double tv = 0.0;  ///< translational velocity [m/s], negative when reversing (intel and aces log 0)
+  double rv = 0.0;  ///< rotational velocity [rad/s]
 };
 
 struct CarmenReport {

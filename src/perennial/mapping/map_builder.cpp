@@ -46,8 +46,8 @@ void insert_in_time_order(std::vector<ChainFix>& fixes, const ChainFix& fix) {
                fix);
 }
 
-ScanToScanOptions loop_options(const MapBuilderOptions& o) {
-  ScanToScanOptions s = o.scan_to_scan;
+matching::ScanToScanOptions loop_options(const MapBuilderOptions& o) {
+  matching::ScanToScanOptions s = o.scan_to_scan;
   s.icp_prior_sigma_xy_m = o.loop_icp_prior_sigma_xy_m;
   s.icp_prior_sigma_yaw_rad = o.loop_icp_prior_sigma_yaw_rad;
   return s;
@@ -69,7 +69,7 @@ void MapBuilder::add_frame(const ScanInput& input, const Pose2& pose) {
   Frame f;
   f.scan = input.scan;
   if (options_.source != PoseSource::kGiven && !use_local_map())  // matched on the local map instead
-    f.reference = ReferenceFrame::build(input.scan, options_.scan_to_scan);
+    f.reference = matching::ReferenceFrame::build(input.scan, options_.scan_to_scan);
   f.odometry = input.odometry;
   f.pose = pose;
   f.geo = input.geo;
@@ -124,16 +124,16 @@ void MapBuilder::add(const ScanInput& input) {
   const double syaw = options_.odometry_sigma_yaw_rad + options_.odometry_sigma_yaw_per_rad * turn;
   const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
   Pose2 T_prev_cur = delta;
-  ScanToScanResult m;
+  matching::MatchResult m;
   if (use_local_map() && !local_map_.empty()) {
     // Matched on the sub-map, in the newest keyframe's frame: predicted = keyframe^-1 * prev * odometry.
     const Pose2 T_key_prev = keyframes_.back().pose.inverse().compose(last.pose);
     const Pose2 predicted = T_key_prev.compose(delta);
     m = matcher_.match(local_map_, input.scan, predicted, cov, rng_);
-    if (m.accepted) T_prev_cur = T_key_prev.inverse().compose(m.T_prev_cur);
+    if (m.accepted) T_prev_cur = T_key_prev.inverse().compose(m.pose);
   } else {
     m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
-    if (m.accepted) T_prev_cur = m.T_prev_cur;
+    if (m.accepted) T_prev_cur = m.pose;
   }
   ++report_.matches;
   if (!m.accepted) ++report_.matches_rejected;
@@ -153,7 +153,7 @@ void MapBuilder::add(const ScanInput& input) {
   buffer_.back().link = link;
   // Only the newest frame is matched on: the older frames' grids (2.5 MB each at 0.05 m) are dropped
   // instead of being carried through the elastic lag (day-1 build: 723 MB peak before).
-  buffer_[buffer_.size() - 2].reference = ReferenceFrame{};
+  buffer_[buffer_.size() - 2].reference = matching::ReferenceFrame{};
   if (use_local_map()) update_local_map(buffer_.back());
   if (elastic && options_.loop_closures) close_loop(buffer_.back());
   const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);
@@ -233,11 +233,11 @@ void MapBuilder::close_loop(const Frame& f) {
   const Pose2 predicted = best->pose.inverse().compose(f.pose);
   const double sxy = 0.1, syaw = 0.02;
   const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
-  const ReferenceFrame ref = ReferenceFrame::build(best->scan, options_.scan_to_scan);
-  const ScanToScanResult m = loop_matcher_.match(ref, f.scan, predicted, cov, loop_rng_);
+  const matching::ReferenceFrame ref = matching::ReferenceFrame::build(best->scan, options_.scan_to_scan);
+  const matching::MatchResult m = loop_matcher_.match(ref, f.scan, predicted, cov, loop_rng_);
   if (!m.accepted) return;
-  if (std::hypot(m.T_prev_cur.x - predicted.x, m.T_prev_cur.y - predicted.y) > options_.loop_gate_m) return;
-  const Vec2 antenna = best->pose.compose(m.T_prev_cur).apply(options_.lever_arm_car);
+  if (std::hypot(m.pose.x - predicted.x, m.pose.y - predicted.y) > options_.loop_gate_m) return;
+  const Vec2 antenna = best->pose.compose(m.pose).apply(options_.lever_arm_car);
   const ChainFix fix{t, antenna, options_.loop_sigma_m * options_.loop_sigma_m};
   insert_in_time_order(fixes_, fix);  // fixes_ holds the day's GPS fixes ahead of the scans
   ++report_.loop_closures;
@@ -313,7 +313,7 @@ void MapBuilder::update_local_map(const Frame& f) {
       merged.points.push_back({static_cast<float>(q.x), static_cast<float>(q.y)});
     }
   }
-  local_map_ = ReferenceFrame::build(merged, options_.scan_to_scan);
+  local_map_ = matching::ReferenceFrame::build(merged, options_.scan_to_scan);
 }
 
 void MapBuilder::project(const Frame& f) {

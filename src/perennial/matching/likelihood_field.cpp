@@ -183,11 +183,11 @@ Normal normal_equations(const LikelihoodField& field, std::span<const Point2f> p
 
 }  // namespace
 
-LikelihoodMatch match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
+MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
                                        const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
                                        const LikelihoodMatcherOptions& o, std::mt19937_64& rng) {
   o.validate();
-  LikelihoodMatch m;
+  MatchResult m;
   m.pose = predicted;
   m.covariance = predicted_covariance;
   if (points.empty() || field.empty()) return m;
@@ -241,20 +241,21 @@ LikelihoodMatch match_likelihood_field(const LikelihoodField& field, std::span<c
       n = t;
       lambda = std::max(lambda * 0.3, 1e-7);
       if (std::hypot(delta(0), delta(1)) < 1e-4 && std::abs(delta(2)) < 1e-5) {
-        m.converged = true;
+        m.refined = true;
         ++m.iterations;
         break;
       }
     } else {
       lambda *= 10.0;
       if (lambda > 1e4) {
-        m.converged = true;  // no step lowers the cost: at the minimum
+        m.refined = true;  // no step lowers the cost: at the minimum
         break;
       }
     }
   }
   m.pose = pose;
   m.score = likelihood_score(field, points, pose);
+  m.points = points.size();
   m.accepted = m.score >= o.acceptance_score;
 
   // 3. Covariance: residual variance times the inverse Hessian, the points counted as effective_points

@@ -16,6 +16,7 @@
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/map/sub_map.hpp"
+#include "perennial/matching/match_result.hpp"
 
 namespace perennial::matching {
 
@@ -89,21 +90,13 @@ struct LikelihoodMatcherOptions {
   void validate() const;
 };
 
-struct LikelihoodMatch {
-  Pose2 pose;
-  double score = 0.0;  ///< mean field value over the points at `pose`
-  bool accepted = false;
-  bool converged = false;
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, yaw)
-  int iterations = 0;
-  int evaluations = 0;  ///< poses scored in the sampling stage
-};
-
 /// Mean field value of the points (robot frame) placed at `pose`.
 double likelihood_score(const LikelihoodField& field, std::span<const Point2f> points, const Pose2& pose);
 
-/// Matches the points (robot frame) around `predicted` whose covariance sets the search spread.
-LikelihoodMatch match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
+/// Matches the points (robot frame) around `predicted` whose covariance sets the search spread. score: the
+/// mean field value over the points at the pose; accepted: score >= acceptance_score; refined: the
+/// Levenberg-Marquardt refinement converged; iterations: its iterations; evaluations: poses sampled.
+MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
                                        const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
                                        const LikelihoodMatcherOptions& options, std::mt19937_64& rng);
 

@@ -87,12 +87,13 @@ class LatticeScorer {
 
 }  // namespace
 
-ScanMatch ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
+MatchResult ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
                              const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const {
   const ScanMatcherOptions& o = options_;
-  ScanMatch result;
+  MatchResult result;
   result.pose = predicted;
   result.covariance = predicted_covariance;
+  result.score = 0.5;  // eq. 1's "no information"
   if (scan.points.empty()) return result;
   const double res = sub_map.resolution();
   const double inv = sub_map.inverse_resolution();
@@ -172,7 +173,7 @@ ScanMatch ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& 
       at = next;
       at_index = next_index;
     }
-    result.climb_steps += steps;
+    result.iterations += steps;
     peaks.push_back({at, at_index});
   }
   // The peak nearest the prediction is the answer unless a farther one beats it by climb_switch_margin (each
@@ -201,7 +202,8 @@ ScanMatch ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& 
   result.pose = refined.pose;
   result.refined = refined.converged;
   result.detail = scorer.score(best);
-  result.index = best_index;
+  result.score = best_index;
+  result.points = scan.points.size();
   Eigen::Matrix3d cov = refined.covariance;
   cov(0, 0) = std::max(cov(0, 0), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
   cov(1, 1) = std::max(cov(1, 1), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
@@ -211,7 +213,7 @@ ScanMatch ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& 
   // Ambiguity: the best sample more than 3 cells (or 10 yaw steps) away from the winner.
   for (const auto& k : samples)
     if (apart(k, best))
-      result.second_best_index = std::max(result.second_best_index, sample_scorer.score(k).index);
+      result.second_best_score = std::max(result.second_best_score, sample_scorer.score(k).index);
   result.evaluations = scorer.evaluations() + (use_subset ? subset_scorer->evaluations() : 0);
   result.accepted = best_index >= o.acceptance_threshold;
   return result;

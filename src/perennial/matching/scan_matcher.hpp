@@ -10,6 +10,7 @@
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/map/sub_map.hpp"
+#include "perennial/matching/match_result.hpp"
 #include "perennial/matching/matching_index.hpp"
 #include "perennial/matching/subcell_refiner.hpp"
 
@@ -53,26 +54,15 @@ struct ScanMatcherOptions {
   void validate() const;
 };
 
-struct ScanMatch {
-  Pose2 pose;                                                ///< best pose, refined below the cell size
-  double index = 0.5;                                        ///< eq. 1 at the best lattice pose
-  MatchingIndexResult detail;                                ///< counts at the best lattice pose
-  bool accepted = false;                                     ///< index >= threshold
-  bool refined = false;                                      ///< the sub-cell refinement converged
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, yaw)
-  int evaluations = 0;                                       ///< poses scored
-  int climb_steps = 0;
-  double second_best_index =
-      0.0;  ///< best index of a sample far from the best (ambiguity; on the sample points)
-};
-
 class ScanMatcher {
  public:
   explicit ScanMatcher(ScanMatcherOptions options = {});
   [[nodiscard]] const ScanMatcherOptions& options() const { return options_; }
 
   /// Matches `scan` on `sub_map` around `predicted` (T_map_car) whose covariance sets the search spread.
-  ScanMatch match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
+  /// score: eq. 1 at the best lattice pose; accepted: score >= acceptance_threshold; refined: the sub-cell
+  /// refinement converged; iterations: climb steps; second_best_score and detail as MatchResult says.
+  MatchResult match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
                   const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const;
 
  private:

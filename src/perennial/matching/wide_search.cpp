@@ -126,17 +126,17 @@ WideSearchResult wide_search(const map::SubMap& sub_map, const OccupancyVector& 
   const double sxy = o.coarse_step_m, syaw = o.coarse_yaw_step_rad;
   const Eigen::Matrix3d seed_cov = Eigen::Vector3d(sxy * sxy / 9.0, sxy * sxy / 9.0, syaw * syaw / 9.0)
                                        .asDiagonal();  // spread_scale 3 -> one step
-  std::vector<ScanMatch> refined;
+  std::vector<MatchResult> refined;
   for (const Pose2& s : seeds) refined.push_back(matcher.match(sub_map, scan, s, seed_cov, rng));
   if (refined.empty()) return result;
   const auto best =
       std::max_element(refined.begin(), refined.end(),
-                       [](const ScanMatch& a, const ScanMatch& b) { return a.index < b.index; });
+                       [](const MatchResult& a, const MatchResult& b) { return a.score < b.score; });
   result.best = *best;
   result.found = true;
-  for (const ScanMatch& m : refined)
-    if (distinct(m.pose, best->pose, o) && m.index > result.runner_up_index) {
-      result.runner_up_index = m.index;
+  for (const MatchResult& m : refined)
+    if (distinct(m.pose, best->pose, o) && m.score > result.runner_up_index) {
+      result.runner_up_index = m.score;
       result.runner_up = m.pose;
     }
   return result;

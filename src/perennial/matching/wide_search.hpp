@@ -28,7 +28,7 @@ struct WideSearchOptions {
 };
 
 struct WideSearchResult {
-  ScanMatch best;                ///< the refined best pose (best.accepted: index over the threshold)
+  MatchResult best;              ///< the refined best pose (best.accepted: eq. 1 over the threshold)
   bool found = false;            ///< some pose was scored
   double runner_up_index = 0.0;  ///< refined index of the best pose distinct from `best` (0 if none)
   Pose2 runner_up;

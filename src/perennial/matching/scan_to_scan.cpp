@@ -1,4 +1,4 @@
-#include "perennial/mapping/scan_to_scan.hpp"
+#include "perennial/matching/scan_to_scan.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -12,7 +12,7 @@
 #include "perennial/map/tile.hpp"
 #include "perennial/matching/subcell_refiner.hpp"
 
-namespace perennial::mapping {
+namespace perennial::matching {
 using map::CellIndex;
 using map::TileKey;
 
@@ -252,11 +252,12 @@ ScanToScanMatcher::ScanToScanMatcher(ScanToScanOptions options)
   options_.validate();
 }
 
-ScanToScanResult ScanToScanMatcher::match(const ReferenceFrame& previous, const OccupancyVector& current,
+MatchResult ScanToScanMatcher::match(const ReferenceFrame& previous, const OccupancyVector& current,
                                           const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
                                           std::mt19937_64& rng) const {
-  ScanToScanResult r;
-  r.T_prev_cur = predicted;
+  MatchResult r;
+  r.pose = predicted;
+  r.score = 0.5;  // eq. 1's "no information" until matched
   r.covariance = predicted_covariance;
   if (previous.empty()) return r;
   OccupancyVector thinned;
@@ -265,12 +266,13 @@ ScanToScanResult ScanToScanMatcher::match(const ReferenceFrame& previous, const 
       thin_points(current.points, options_.resolution_m, options_.max_range_m, options_.max_points);
   r.points = thinned.points.size();
   if (thinned.points.size() < 3) return r;
-  const matching::ScanMatch m =
-      matcher_.match(previous.grid(), thinned, predicted, predicted_covariance, rng);
-  r.index = m.index;
+  const MatchResult m = matcher_.match(previous.grid(), thinned, predicted, predicted_covariance, rng);
+  r.score = m.score;
+  r.evaluations = m.evaluations;
+  r.iterations = m.iterations;
   // Not m.refined: the refiner's convergence test (1e-3 cell) often ends in a sub-millimetre oscillation
   // between bilinear patches; when it leaves its basin it returns the lattice pose, also usable.
-  r.accepted = m.index >= options_.acceptance_threshold;
+  r.accepted = m.score >= options_.acceptance_threshold;
   if (r.accepted) {
     const double dist = std::hypot(predicted.x, predicted.y), turn = std::abs(predicted.yaw);
     const double sxy = options_.icp_prior_sigma_xy_m + options_.icp_prior_sigma_xy_per_m * dist;
@@ -279,17 +281,17 @@ ScanToScanResult ScanToScanMatcher::match(const ReferenceFrame& previous, const 
         Eigen::Vector3d(1.0 / (sxy * sxy), 1.0 / (sxy * sxy), 1.0 / (syaw * syaw)).asDiagonal();
     const ReferenceFrame::Refinement icp = previous.refine(thinned.points, m.pose, options_, predicted, info);
     if (icp.ok) {
-      r.T_prev_cur = icp.pose;
+      r.pose = icp.pose;
       r.covariance = icp.covariance;
       r.refined = true;
       return r;
     }
   }
   if (r.accepted) {
-    r.T_prev_cur = m.pose;
+    r.pose = m.pose;
     r.covariance = m.covariance;
   }
   return r;
 }
 
-}  // namespace perennial::mapping
+}  // namespace perennial::matching

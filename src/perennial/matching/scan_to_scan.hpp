@@ -1,7 +1,7 @@
 #pragma once
-// Scan-to-scan matching of map frames (paper section IV): each frame is an occupancy grid oriented with
+// Scan-to-scan matching of map frames (paper section IV; used by mapping/map_builder.hpp): each frame is an occupancy grid oriented with
 // the car at its scan and containing all its points; the next scan is matched on it. The matching reuses
-// the map matcher (matching::ScanMatcher: Gaussian samples of eq. 1, hill climbing, Gauss-Newton sub-cell
+// the map matcher (ScanMatcher: Gaussian samples of eq. 1, hill climbing, Gauss-Newton sub-cell
 // refinement with a covariance) with the previous frame's grid as the "map", so the result is the relative
 // pose T_prev_cur of the new car frame in the previous one.
 //
@@ -17,9 +17,10 @@
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/map/sub_map.hpp"
+#include "perennial/matching/match_result.hpp"
 #include "perennial/matching/scan_matcher.hpp"
 
-namespace perennial::mapping {
+namespace perennial::matching {
 
 struct ScanToScanOptions {
   /// Cell side of the map frames [m] (finer than the tiles: the chain's precision).
@@ -45,11 +46,11 @@ struct ScanToScanOptions {
   double icp_prior_sigma_yaw_rad = 0.001;     ///< [rad] ...
   double icp_prior_sigma_yaw_per_rad = 0.01;  ///< ... plus this per radian turned
   double acceptance_threshold = 0.62;  ///< eq. 1 below this: the match is rejected (odometry used instead)
-  matching::ScanMatcherOptions matcher = default_matcher();
+  ScanMatcherOptions matcher = default_matcher();
   void validate() const;  ///< throws OptionsError
 
-  static matching::ScanMatcherOptions default_matcher() {
-    matching::ScanMatcherOptions m;
+  static ScanMatcherOptions default_matcher() {
+    ScanMatcherOptions m;
     m.num_poses = 120;
     m.spread_scale = 3.0;
     m.min_sigma_xy_m = 0.05;
@@ -107,17 +108,6 @@ class ReferenceFrame {
   std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> buckets_;
 };
 
-struct ScanToScanResult {
-  Pose2 T_prev_cur;                                          ///< the current car frame in the previous one
-  Eigen::Matrix3d covariance = Eigen::Matrix3d::Identity();  ///< of (x, y, yaw) of T_prev_cur
-  double index = 0.5;                                        ///< eq. 1 of the best lattice pose
-  bool accepted = false;                                     ///< index >= acceptance_threshold
-  /// The point-to-line refinement converged; false: T_prev_cur is the matcher's lattice pose (up to half
-  /// a cell off, and without the odometry prior).
-  bool refined = false;
-  std::size_t points = 0;  ///< points matched
-};
-
 /// The points of a scan thinned to one per cell of `resolution` and at most max_points, within max_range.
 std::vector<Point2f> thin_points(const std::vector<Point2f>& points, double resolution, double max_range,
                                  std::size_t max_points);
@@ -128,13 +118,17 @@ class ScanToScanMatcher {
   [[nodiscard]] const ScanToScanOptions& options() const { return options_; }
 
   /// Matches `current` on `previous` around the predicted relative motion (odometry) and its covariance.
-  ScanToScanResult match(const ReferenceFrame& previous, const OccupancyVector& current,
+  /// pose: T_prev_cur, the current car frame in the previous one; score: eq. 1 of the best lattice pose;
+  /// accepted: score >= acceptance_threshold; refined: the point-to-line refinement converged (false:
+  /// the pose is the matcher's lattice pose, up to half a cell off, without the odometry prior); points:
+  /// points matched.
+  MatchResult match(const ReferenceFrame& previous, const OccupancyVector& current,
                          const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
                          std::mt19937_64& rng) const;
 
  private:
   ScanToScanOptions options_;
-  matching::ScanMatcher matcher_;
+  ScanMatcher matcher_;
 };
 
-}  // namespace perennial::mapping
+}  // namespace perennial::matching
