@@ -1,6 +1,8 @@
 // The localizer's speed-ups must not change what it computes: a sub-map kept between matches
 // (LocalizerOptions::submap_reuse_m) gives the same matches as a fresh sub-map at every match, and a map
-// update makes the kept one stale, so the next match assembles a new one.
+// update makes the kept one stale, so the next match assembles a new one -- with either matcher (the
+// likelihood matcher's field is computed once per sub-map: a field kept across a map update would match
+// on the cells from before it).
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -28,13 +30,15 @@ struct ShortDays {
   ShortDays() { testing::simulate_with_truth_map(dir.path, 2, 120, true); }
   /// Localizes day 2 on a fresh copy of the map.
   localization::DriveResult drive(const localization::DayInputs& in, localization::UpdateMode mode,
-                                  double reuse_m, const std::string& tag) const {
+                                  double reuse_m, const std::string& tag,
+                                  matching::MatcherKind kind = matching::MatcherKind::kMatchingIndex) const {
     const fs::path copy = dir.path / ("map_" + tag);
     fs::remove_all(copy);
     fs::copy(map, copy, fs::copy_options::recursive);
     localization::DriveOptions o;
     o.localizer.update = mode;
     o.localizer.submap_reuse_m = reuse_m;
+    o.localizer.matcher_kind = kind;
     return localization::localize_day(in, copy, o);
   }
 };
@@ -43,10 +47,11 @@ TEST(Localizer, AReusedSubMapGivesTheSameMatchesAsAFreshOneAndAMapUpdateRenewsIt
   ShortDays d;
   const localization::DayInputs in = localization::load_day_inputs(d.sim / "day-02", {});
   // Masked: map updates on the way (each must renew the kept sub-map), the mode the speed goal is set in.
-  for (const auto mode : {localization::UpdateMode::kMasked}) {
-    const std::string name = localization::to_string(mode);
-    const auto fresh = d.drive(in, mode, 0.0, name + "_fresh");
-    const auto kept = d.drive(in, mode, 6.0, name + "_kept");
+  const auto mode = localization::UpdateMode::kMasked;
+  for (const auto kind : {matching::MatcherKind::kMatchingIndex, matching::MatcherKind::kLikelihoodField}) {
+    const std::string name = std::string(localization::to_string(mode)) + "_" + matching::to_string(kind);
+    const auto fresh = d.drive(in, mode, 0.0, name + "_fresh", kind);
+    const auto kept = d.drive(in, mode, 6.0, name + "_kept", kind);
     const auto& fs = fresh.summary;
     const auto& ks = kept.summary;
     ASSERT_GT(fs.counters.matches, 20u) << name;
@@ -57,8 +62,15 @@ TEST(Localizer, AReusedSubMapGivesTheSameMatchesAsAFreshOneAndAMapUpdateRenewsIt
     EXPECT_GT(fs.sub_maps_assembled, fs.counters.matches / 2) << name;
     EXPECT_LT(ks.sub_maps_assembled, fs.sub_maps_assembled / 2) << name;
     EXPECT_GE(ks.sub_maps_assembled, ks.counters.map_updates) << name;
-    EXPECT_EQ(ks.counters.map_updates > 0, mode != localization::UpdateMode::kNone) << name;
-    // The same drive, scan by scan: same matches accepted, same index, same estimate.
+    EXPECT_GT(ks.counters.map_updates, 0u) << name;
+    EXPECT_FALSE(ks.diverged) << name;
+    EXPECT_LT(ks.lateral.std, 0.10) << name;
+    EXPECT_EQ(ks.score_kind, matching::score_name(kind)) << name;
+    // The same drive, scan by scan: same matches accepted, same score, same estimate. Eq. 1 reads the same
+    // cells bit for bit; the likelihood field is sampled from the sub-map's corner, so a wider sub-map
+    // moves the last bits of each sample (measured: scores 1e-15 apart).
+    const bool exact = kind == matching::MatcherKind::kMatchingIndex;
+    const double score_tol = exact ? 0.0 : 1e-9, xy_tol = exact ? 1e-9 : 1e-6, yaw_tol = exact ? 1e-12 : 1e-8;
     EXPECT_EQ(ks.counters.accepted, fs.counters.accepted) << name;
     EXPECT_EQ(ks.counters.map_updates, fs.counters.map_updates) << name;
     EXPECT_EQ(ks.counters.cells_changed, fs.counters.cells_changed) << name;
@@ -67,10 +79,10 @@ TEST(Localizer, AReusedSubMapGivesTheSameMatchesAsAFreshOneAndAMapUpdateRenewsIt
       const auto& a = fresh.records[i];
       const auto& b = kept.records[i];
       ASSERT_EQ(a.accepted, b.accepted) << name << " scan " << i;
-      ASSERT_DOUBLE_EQ(a.score, b.score) << name << " scan " << i;
-      ASSERT_NEAR(a.estimate.x, b.estimate.x, 1e-9) << name << " scan " << i;
-      ASSERT_NEAR(a.estimate.y, b.estimate.y, 1e-9) << name << " scan " << i;
-      ASSERT_NEAR(a.estimate.yaw, b.estimate.yaw, 1e-12) << name << " scan " << i;
+      ASSERT_NEAR(a.score, b.score, score_tol) << name << " scan " << i;
+      ASSERT_NEAR(a.estimate.x, b.estimate.x, xy_tol) << name << " scan " << i;
+      ASSERT_NEAR(a.estimate.y, b.estimate.y, xy_tol) << name << " scan " << i;
+      ASSERT_NEAR(a.estimate.yaw, b.estimate.yaw, yaw_tol) << name << " scan " << i;
     }
   }
 }
