@@ -6,8 +6,8 @@
 namespace perennial {
 
 /// Margin around the body box [m]: the mirrors (the body width has none) and the returns of the body's
-/// edges. Measured on simulated day 1 (seed 1), 0.2 against 0.3 m: docs/car_body_margin.md.
-inline constexpr double kCarBodyMarginM = 0.3;
+/// edges. 0.2 m: measured against 0.3 m on simulated days (docs/car_body_margin.md).
+inline constexpr double kCarBodyMarginM = 0.2;
 
 struct CarBodyBox {
   double min_x_m = 0.0;  ///< rear end

@@ -10,6 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "perennial/core/car_body.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
@@ -138,10 +139,12 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
   // Every revolution's occupancy vector, motion-compensated with the odometry.
   sensor::OccupancyVectorOptions ov = options.occupancy;
   ov.max_range_m = std::min({ov.max_range_m, day.sensors.lidar_max_range_m, options.max_point_range_m});
-  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (with 0.2 m of margin)
-    ov.ego_min_x_m = -day.vehicle.rear_overhang_m - 0.2;
-    ov.ego_max_x_m = day.vehicle.length_m - day.vehicle.rear_overhang_m + 0.2;
-    ov.ego_half_width_m = 0.5 * day.vehicle.width_m + 0.2;
+  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (core/car_body.hpp)
+    const CarBodyBox body = car_body_box(day.vehicle.length_m, day.vehicle.width_m, day.vehicle.rear_overhang_m,
+                                         options.car_body_margin_m);
+    ov.ego_min_x_m = body.min_x_m;
+    ov.ego_max_x_m = body.max_x_m;
+    ov.ego_half_width_m = body.half_width_m;
   }
   const sensor::OccupancyVectorBuilder builder(ov, day.T_car_lidar.isometry());
   // Only returns that can reach the height band become points (no levelling is applied here): the same

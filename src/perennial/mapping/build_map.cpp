@@ -10,6 +10,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <stdexcept>
 
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/pose_error.hpp"
@@ -17,6 +18,7 @@
 #include "perennial/evaluation/xyt_poses.hpp"
 #include "perennial/filter/odometry.hpp"
 #include "perennial/map/tile_store.hpp"
+#include "perennial/mapping/carmen_motion.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
@@ -25,7 +27,7 @@ namespace perennial::mapping {
 void BuildMapOptions::validate() const {
   builder.validate();
   grid.validate();
-  if (vehicle_margin_m < 0.0) throw OptionsError("build-map: vehicle_margin_m must be >= 0");
+  if (!(car_body_margin_m >= 0.0)) throw OptionsError("build-map: car_body_margin_m must be >= 0");
   if (!(carmen_icp_prior_sigma_xy_m > 0.0) || !(carmen_icp_prior_sigma_yaw_rad > 0.0))
     throw OptionsError("build-map: carmen_icp_prior sigmas must be > 0");
   if (!(given_pose_tolerance_s > 0.0)) throw OptionsError("build-map: given_pose_tolerance_s must be > 0");
@@ -183,9 +185,7 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
   sensor::Vlp16PcapReader reader(ds.files.lidar_pcap);
   const auto pose_at = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
   const sensor::VehicleGeometry& v = ds.vehicle;
-  const double m = options.vehicle_margin_m;
-  const double bx0 = -v.rear_overhang_m - m, bx1 = v.length_m - v.rear_overhang_m + m,
-               by = 0.5 * v.width_m + m;
+  const CarBodyBox body = car_body_box(v.length_m, v.width_m, v.rear_overhang_m, options.car_body_margin_m);
   while (auto rev = reader.next()) {
     ++report.revolutions;
     if (!rev->complete) {
@@ -196,8 +196,7 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
     in.scan = ov_builder.build(*rev, pose_at);
     if (options.drop_vehicle_points) {
       const std::size_t before = in.scan.points.size();
-      std::erase_if(in.scan.points,
-                    [&](const Point2f& p) { return p.x > bx0 && p.x < bx1 && std::abs(p.y) < by; });
+      std::erase_if(in.scan.points, [&](const Point2f& p) { return body.contains(p.x, p.y); });
       report.vehicle_points_dropped += before - in.scan.points.size();
     }
     const double t = in.scan.stamp;
@@ -262,13 +261,19 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
   MapBuilder builder(cache ? &*cache : nullptr, options.builder);
   BuildMapReport report;
   report.carmen = log.report;
-  for (const CarmenScan& s : log.scans) {
+  // The drive clock and the reversing fix, as localize drives the log (carmen_motion.hpp).
+  const CarmenMotion motion = carmen_motion(log, "CARMEN log", /*require_odometry=*/!given);
+  report.carmen_stamps_retimed = motion.stamps_retimed;
+  report.carmen_steps_reversed = motion.steps_reversed;
+  for (std::size_t i = 0; i < log.scans.size(); ++i) {
+    const CarmenScan& s = log.scans[i];
     ++report.revolutions;
     ScanInput in;
     in.scan = s.scan;
-    in.odometry = s.odometry;
+    in.scan.stamp = motion.clock[i];
+    in.odometry = motion.odometry[i];
     if (given) {
-      if (const auto i = given->find(s.stamp, options.given_pose_tolerance_s)) in.given = (*given)[*i].pose;
+      if (const auto k = given->find(s.stamp, options.given_pose_tolerance_s)) in.given = (*given)[*k].pose;
     }
     builder.add(in);
     if (options.max_scans > 0 && builder.report().scans >= options.max_scans) break;
@@ -276,6 +281,12 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
   builder.finish();
   report.builder = builder.report();
   report.poses = given ? builder.frame_poses() : builder.scan_poses();
+  for (filter::TimedPose& p : report.poses) {  // back on the log's stamps (the relations' keys)
+    const std::size_t k = scan_at_drive_time(motion, p.stamp);
+    if (k >= log.scans.size())
+      throw std::logic_error(fmt::format("build_map_from_carmen: pose at t={:.6f} matches no scan", p.stamp));
+    p.stamp = log.scans[k].stamp;
+  }
   if (store) report.tiles = store->list().size();
   report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return report;

@@ -5,6 +5,7 @@
 #include <optional>
 #include <vector>
 
+#include "perennial/core/car_body.hpp"
 #include "perennial/evaluation/statistics.hpp"
 #include "perennial/filter/gps_odometry_fusion.hpp"
 #include "perennial/map/tile_cache.hpp"
@@ -21,7 +22,7 @@ struct BuildMapOptions {
   sensor::OccupancyVectorOptions occupancy = default_occupancy();
   filter::GpsFusionOptions fusion;             ///< lever arm taken from dataset.yaml
   bool drop_vehicle_points = true;             ///< drop points on the car's own body (roof, bonnet)
-  double vehicle_margin_m = 0.3;               ///< around the body box [m]
+  double car_body_margin_m = kCarBodyMarginM;  ///< around the body box [m] (core/car_body.hpp)
   std::optional<std::filesystem::path> poses;  ///< build from these poses (TUM or `t x y theta`), no matching
   /// Scale the odometry's distances by the speed scale the odometry+RTK filter estimated (day folders).
   bool use_filter_speed_scale = true;
@@ -66,6 +67,8 @@ struct BuildMapReport {
   std::optional<evaluation::Summary> frame_position_error_m;
   std::optional<evaluation::Summary> frame_yaw_error_rad;
   CarmenReport carmen;  ///< carmen logs
+  std::size_t carmen_stamps_retimed = 0;  ///< scans on the drive clock, not their stamp (carmen_motion.hpp)
+  std::size_t carmen_steps_reversed = 0;  ///< odometry steps driven backwards by the ODOM velocity
 };
 
 /// Whether `path` is a CARMEN log (.clf, .clf.gz, .clf.bz2, .log, .log.gz, .log.bz2) rather than a day
