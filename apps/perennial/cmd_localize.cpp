@@ -135,12 +135,13 @@ void refuse_other_matcher_options(const LocalizeArgs& a) {
   const bool likelihood = a.options.localizer.matcher_kind == matching::MatcherKind::kLikelihoodField;
   const auto refuse = [&](const char* option, const char* acts_on) {
     if (a.cmd->count(option) > 0)
-      throw OptionsError(fmt::format("{} acts on the {} matcher only, not with --matcher {}{}", option, acts_on,
-                                     likelihood ? "likelihood" : "index",
+      throw OptionsError(fmt::format("{} acts on the {} matcher only, not with --matcher {}{}", option,
+                                     acts_on, likelihood ? "likelihood" : "index",
                                      a.matcher.empty() ? " (the default for this input)" : ""));
   };
   if (likelihood)
-    for (const char* o : {"--threshold", "--poses", "--alpha", "--max-points"}) refuse(o, "eq. 1 (--matcher index)");
+    for (const char* o : {"--threshold", "--poses", "--alpha", "--max-points"})
+      refuse(o, "eq. 1 (--matcher index)");
   else
     refuse("--field-sigma", "likelihood (--matcher likelihood)");
 }
@@ -150,8 +151,9 @@ void run(LocalizeArgs& a) {
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
   // Eq. 1 (the paper's) on day folders, the likelihood field on CARMEN logs (README), unless --matcher.
   const bool carmen = mapping::is_carmen_log(a.dataset);
-  a.options.localizer.matcher_kind =
-      matching::parse_matcher_kind(!a.matcher.empty() ? a.matcher : carmen ? "likelihood" : "index");
+  a.options.localizer.matcher_kind = matching::parse_matcher_kind(!a.matcher.empty() ? a.matcher
+                                                                  : carmen           ? "likelihood"
+                                                                                     : "index");
   refuse_other_matcher_options(a);
   if (carmen) {
     run_carmen(a);
@@ -190,9 +192,11 @@ const RegisterCommand kRegister([](CLI::App& app) {
                   "default for CARMEN logs)")
       ->check(CLI::IsMember({"likelihood", "index"}));
   auto& o = args->options.localizer;
-  cmd->add_option("--alpha", o.alpha_masked, "Weight of fixed-mask cells in eq. 1 (masked mode; --matcher index)")
+  cmd->add_option("--alpha", o.alpha_masked,
+                  "Weight of fixed-mask cells in eq. 1 (masked mode; --matcher index)")
       ->capture_default_str();
-  cmd->add_option("--poses", o.matcher.num_poses, "Random poses per match (--matcher index)")->capture_default_str();
+  cmd->add_option("--poses", o.matcher.num_poses, "Random poses per match (--matcher index)")
+      ->capture_default_str();
   cmd->add_option("--threshold", o.matcher.acceptance_threshold,
                   "Matching index acceptance threshold (--matcher index)")
       ->capture_default_str();
@@ -206,7 +210,8 @@ const RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--update-every-m", o.update_every_m, "Map update period [m] (paper: 5)")
       ->capture_default_str();
   cmd->add_option("--delta", o.map_update.delta, "Eq. 2 delta (paper: 6)")->capture_default_str();
-  cmd->add_option("--max-points", o.max_points, "Occupancy vector points kept per match (0: all; --matcher index)")
+  cmd->add_option("--max-points", o.max_points,
+                  "Occupancy vector points kept per match (0: all; --matcher index)")
       ->capture_default_str();
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();

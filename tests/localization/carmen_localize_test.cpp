@@ -135,8 +135,8 @@ TEST(CarmenInputsTest, ReversingStepsTakeTheSignOfTheOdomVelocity) {
   for (std::size_t i = 0; i < 7; ++i) EXPECT_NEAR(motion.odometry[i].x, x[i], 1e-9) << i;
   // With all velocities 0 (as intel and aces log them) the poses alone decide.
   std::istringstream b(log_text(false));
-  const CarmenInputs plain =
-      carmen_inputs_from_log(mapping::read_carmen_log(b, "plain.clf"), "plain.clf", carmen_localizer_options());
+  const CarmenInputs plain = carmen_inputs_from_log(mapping::read_carmen_log(b, "plain.clf"), "plain.clf",
+                                                    carmen_localizer_options());
   for (const auto& s : plain.day.odometry) EXPECT_NEAR(s.ds, 0.1, 1e-9);
   EXPECT_EQ(plain.steps_reversed, 0u);
 
@@ -185,7 +185,8 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool lik
   (void)mapping::build_map_from_carmen(log, map_dir, bo);
 
   LocalizerOptions base;
-  base.matcher_kind = likelihood ? matching::MatcherKind::kLikelihoodField : matching::MatcherKind::kMatchingIndex;
+  base.matcher_kind =
+      likelihood ? matching::MatcherKind::kLikelihoodField : matching::MatcherKind::kMatchingIndex;
   const LocalizerOptions lo = carmen_localizer_options(base);
   const CarmenInputs in = carmen_inputs_from_log(log, name + ".clf", lo);
   const filter::Trajectory reference = mapping::read_pose_file(poses);

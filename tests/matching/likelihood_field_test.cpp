@@ -145,8 +145,7 @@ TEST(LikelihoodMatch, AScanOfSomewhereElseIsRejected) {
         {static_cast<float>(0.6 * std::cos(i * 0.0349)), static_cast<float>(0.6 * std::sin(i * 0.0349))});
   std::mt19937_64 rng(3);
   const Eigen::Matrix3d P = Eigen::Vector3d(0.05 * 0.05, 0.05 * 0.05, 0.01 * 0.01).asDiagonal();
-  const MatchResult r =
-      match_likelihood_field(f, pts, {4.0, 3.0, 0.0}, P, LikelihoodMatcherOptions{}, rng);
+  const MatchResult r = match_likelihood_field(f, pts, {4.0, 3.0, 0.0}, P, LikelihoodMatcherOptions{}, rng);
   EXPECT_FALSE(r.accepted) << r.score;
   EXPECT_LT(r.score, LikelihoodMatcherOptions{}.acceptance_score);
 }

@@ -61,7 +61,8 @@ TEST(MatchResult, EveryMapMatcherRecoversAKnownPoseThroughTheInterface) {
   for (const MatcherKind kind : {MatcherKind::kMatchingIndex, MatcherKind::kLikelihoodField}) {
     std::mt19937_64 rng(5);
     const OccupancyVector scan = m.scene.scan(truth, 1800, 0.015, rng);
-    const std::unique_ptr<MapMatcher> matcher = make_map_matcher(kind, ScanMatcherOptions{}, LikelihoodMatcherOptions{});
+    const std::unique_ptr<MapMatcher> matcher =
+        make_map_matcher(kind, ScanMatcherOptions{}, LikelihoodMatcherOptions{});
     EXPECT_THROW((void)matcher->match(scan, predicted, P, rng), std::logic_error) << "no sub-map yet";
     matcher->use_sub_map(sub);
     expect_recovered(matcher->match(scan, predicted, P, rng), truth, 0.03, to_string(kind));

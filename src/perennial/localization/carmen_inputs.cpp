@@ -104,9 +104,9 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
   o.max_point_range_m = 20.0;
   // The integrity monitor judges by the fixed-structure mask and GPS fixes, which these logs do not have.
   o.integrity.enabled = false;
-  // With eq. 1 the gate never yields: matched at every scan, a run of refusals is the odometry drifting (the filter
-  // grows uncertain and takes the next match) or a wrong match, which yielding would jump to. Measured on
-  // intel (0.05 m map): yielding after 5 refusals diverged (max 1.25 m from the GMapping poses), never
+  // With eq. 1 the gate never yields: matched at every scan, a run of refusals is the odometry drifting (the
+  // filter grows uncertain and takes the next match) or a wrong match, which yielding would jump to. Measured
+  // on intel (0.05 m map): yielding after 5 refusals diverged (max 1.25 m from the GMapping poses), never
   // yielding did not (max 0.42 m).
   o.gate_yield_after = std::numeric_limits<std::size_t>::max();
   // Wheel odometry of these robots, measured against the GMapping poses (intel, between poses ~3 s

@@ -27,7 +27,7 @@ struct CarmenInputs {
   std::vector<double> log_stamps;  ///< the log's own stamp of day.scans[i] (ipc timestamp)
   std::size_t stamps_retimed = 0;  ///< scans whose drive time is not their stamp (out of order in the log)
   bool odometry_from_odom_messages = false;  ///< the laser messages carry no pose: ODOM interpolated
-  std::size_t steps_reversed = 0;  ///< odometry steps signed backwards by the ODOM velocity
+  std::size_t steps_reversed = 0;            ///< odometry steps signed backwards by the ODOM velocity
   mapping::CarmenReport report;
 };
 

@@ -140,8 +140,8 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
   sensor::OccupancyVectorOptions ov = options.occupancy;
   ov.max_range_m = std::min({ov.max_range_m, day.sensors.lidar_max_range_m, options.max_point_range_m});
   if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (core/car_body.hpp)
-    const CarBodyBox body = car_body_box(day.vehicle.length_m, day.vehicle.width_m, day.vehicle.rear_overhang_m,
-                                         options.car_body_margin_m);
+    const CarBodyBox body = car_body_box(day.vehicle.length_m, day.vehicle.width_m,
+                                         day.vehicle.rear_overhang_m, options.car_body_margin_m);
     ov.ego_min_x_m = body.min_x_m;
     ov.ego_max_x_m = body.max_x_m;
     ov.ego_half_width_m = body.half_width_m;

@@ -42,9 +42,10 @@ struct ScanRecord {
 struct DriveSummary {
   std::string day;
   std::string update_mode;
-  std::string truth_source;  ///< "simulator" (true_pose.csv) or "rtk_filter"
-  std::string matcher = "index";            ///< matching::to_string(MatcherKind)
-  std::string score_kind = "matching_index";  ///< what ScanRecord::score is: matching::score_name(MatcherKind)
+  std::string truth_source;       ///< "simulator" (true_pose.csv) or "rtk_filter"
+  std::string matcher = "index";  ///< matching::to_string(MatcherKind)
+  std::string score_kind =
+      "matching_index";  ///< what ScanRecord::score is: matching::score_name(MatcherKind)
   std::size_t scans = 0;
   LocalizerCounters counters;
   evaluation::Summary lateral;

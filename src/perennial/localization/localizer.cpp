@@ -32,7 +32,8 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
                      double initial_stamp)
     : cache_(cache),
       options_(options),
-      matcher_(matching::make_map_matcher(options.matcher_kind, matcher_options(options), options.likelihood)),
+      matcher_(
+          matching::make_map_matcher(options.matcher_kind, matcher_options(options), options.likelihood)),
       recovery_matcher_(matcher_options(options)),
       filter_(options.filter),
       rng_(options.seed),

@@ -48,8 +48,8 @@ struct LocalizerOptions {
   double match_every_m = 1.0;   ///< match after this distance travelled ...
   double match_every_s = 0.5;   ///< ... or this time elapsed, whichever first (paper section V)
   double update_every_m = 5.0;  ///< map update period (paper: 5 m)
-  map::MapUpdateOptions map_update;  ///< delta = 6 (paper)
-  double max_point_range_m = 40.0;   ///< points farther than this are not matched (sparse, blurred)
+  map::MapUpdateOptions map_update;            ///< delta = 6 (paper)
+  double max_point_range_m = 40.0;             ///< points farther than this are not matched (sparse, blurred)
   double car_body_margin_m = kCarBodyMarginM;  ///< returns within this of the car's body are dropped [m]
   /// The sub-map must hold the disc of radius max_point_range_m + this around the prediction. The
   /// likelihood field needs at least its max_distance_m here (an obstacle beyond the sub-map is unseen).
@@ -63,7 +63,7 @@ struct LocalizerOptions {
   /// Eq. 1 matcher only: the occupancy vector thinned to at most this many points (0: all). The
   /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
   std::size_t max_points = 6000;
-  double divergence_m = 1.0;      ///< "diverged" when the position error ever exceeds this [m]
+  double divergence_m = 1.0;  ///< "diverged" when the position error ever exceeds this [m]
   /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Measured: 1 m /
   /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
   /// three); 0.3 m / 2 deg does not, but cannot absorb an RTK start more than ~1 m off (day 4 of seed 1).

@@ -66,7 +66,7 @@ struct BuildMapReport {
   /// absolute yaw error [rad].
   std::optional<evaluation::Summary> frame_position_error_m;
   std::optional<evaluation::Summary> frame_yaw_error_rad;
-  CarmenReport carmen;  ///< carmen logs
+  CarmenReport carmen;                    ///< carmen logs
   std::size_t carmen_stamps_retimed = 0;  ///< scans on the drive clock, not their stamp (carmen_motion.hpp)
   std::size_t carmen_steps_reversed = 0;  ///< odometry steps driven backwards by the ODOM velocity
 };

@@ -90,7 +90,8 @@ double mean_tv(const std::vector<CarmenOdometry>& v, double t0, double t1) {
 
 CarmenMotion carmen_motion(const CarmenLog& log, const std::string& source, bool require_odometry) {
   if (log.scans.size() < 2)
-    throw InputError(fmt::format("{}: {} laser scan(s): a drive needs at least two", source, log.scans.size()));
+    throw InputError(
+        fmt::format("{}: {} laser scan(s): a drive needs at least two", source, log.scans.size()));
   CarmenMotion out;
   // The odometry of every scan: the pose its laser message carries (the logger's odometry at the scan
   // itself), or, in a log whose laser messages carry none, the ODOM messages interpolated at its stamp.
@@ -102,9 +103,9 @@ CarmenMotion carmen_motion(const CarmenLog& log, const std::string& source, bool
     for (std::size_t i = 0; i < log.scans.size(); ++i) raw[i] = log.scans[i].odometry;
   } else {
     if (log.odometry.size() < 2)
-      throw InputError(fmt::format(
-          "{}: no odometry: the laser messages carry no pose and there are {} ODOM messages", source,
-          log.odometry.size()));
+      throw InputError(
+          fmt::format("{}: no odometry: the laser messages carry no pose and there are {} ODOM messages",
+                      source, log.odometry.size()));
     std::vector<filter::TimedPose> rows;
     rows.reserve(log.odometry.size());
     for (const CarmenOdometry& o : log.odometry) rows.push_back({o.stamp, o.pose});

@@ -26,7 +26,7 @@
 namespace perennial::mapping {
 
 struct CarmenMotion {
-  std::vector<double> clock;  ///< drive-clock time of log.scans[i] (strictly increasing)
+  std::vector<double> clock;       ///< drive-clock time of log.scans[i] (strictly increasing)
   std::size_t stamps_retimed = 0;  ///< scans whose drive time is not their stamp (out of order in the log)
   /// T_odom_robot at each scan: the pose its laser message carries, or (odometry_from_odom_messages) the
   /// ODOM messages interpolated at its stamp; with the reversed steps driven backwards.

@@ -3,9 +3,9 @@
 //   1. each scan (occupancy vector in the car frame) comes with its odometry pose and, when there is GPS,
 //      the odometry+RTK filter pose interpolated to its stamp and that pose's position variance;
 //   2. its map frame (oriented with the car, holding all its points) is matched with the previous frame
-//      (matching/scan_to_scan.hpp), which extends the chain of matched frames: P_f(new) = P_f(prev) * T_prev_new;
+//      (scan_to_scan.hpp), which extends the chain of matched frames: P_f(new) = P_f(prev) * T_prev_new;
 //      the match is weighed against the odometry by their precisions, so on the car the link's translation
-//      is mostly the (filter-scaled) wheel odometry's and its heading the match's (matching/scan_to_scan.hpp);
+//      is mostly the (filter-scaled) wheel odometry's and its heading the match's (scan_to_scan.hpp);
 //   3. the frames go into a buffer of up to buffer_size (paper: 20); when it is full the chain of the buffer
 //      is geo-positioned by the relaxation toward the GPS path (relaxation.hpp);
 //   4. the buffer's frames at their optimised poses are projected onto the map tiles.
@@ -85,7 +85,7 @@ struct MapBuilderOptions {
   /// placed with the fixes of the next seconds too); older frames are projected and then held fixed.
   std::size_t elastic_lag_frames = 300;
   /// kElasticChain: precision of a link (sigma = a + b * distance (+ c * turn)). Measured on simulated
-  /// day 1 against the truth, the chain (odometry translation, matched heading; matching/scan_to_scan.hpp) is off
+  /// day 1 against the truth, the chain (odometry translation, matched heading; scan_to_scan.hpp) is off
   /// per 0.37 m step by 0.31 mm along, 0.16 across, 0.06 mrad; over 36 m by 8 mm along, 9 across,
   /// 0.47 mrad (the errors partly correlated, so the sigmas are a little looser than a random walk).
   /// The turn term matters most: with 0.01 per radian the chain bent in every turn toward the RTK-float
@@ -247,8 +247,8 @@ class MapBuilder {
     std::vector<Point2f> points;  ///< car frame
     Pose2 pose;                   ///< chain pose when it became a keyframe
   };
-  std::vector<Keyframe> keyframes_;  ///< oldest first, at most local_map_keyframes
-  matching::ReferenceFrame local_map_;         ///< the keyframes' points in the newest keyframe's car frame
+  std::vector<Keyframe> keyframes_;     ///< oldest first, at most local_map_keyframes
+  matching::ReferenceFrame local_map_;  ///< the keyframes' points in the newest keyframe's car frame
   std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed
   bool buffer_has_anchor_ = false;
   std::vector<ChainFix> fixes_;

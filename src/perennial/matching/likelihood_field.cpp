@@ -184,8 +184,8 @@ Normal normal_equations(const LikelihoodField& field, std::span<const Point2f> p
 }  // namespace
 
 MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
-                                       const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
-                                       const LikelihoodMatcherOptions& o, std::mt19937_64& rng) {
+                                   const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
+                                   const LikelihoodMatcherOptions& o, std::mt19937_64& rng) {
   o.validate();
   MatchResult m;
   m.pose = predicted;

@@ -97,7 +97,7 @@ double likelihood_score(const LikelihoodField& field, std::span<const Point2f> p
 /// mean field value over the points at the pose; accepted: score >= acceptance_score; refined: the
 /// Levenberg-Marquardt refinement converged; iterations: its iterations; evaluations: poses sampled.
 MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
-                                       const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
-                                       const LikelihoodMatcherOptions& options, std::mt19937_64& rng);
+                                   const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
+                                   const LikelihoodMatcherOptions& options, std::mt19937_64& rng);
 
 }  // namespace perennial::matching

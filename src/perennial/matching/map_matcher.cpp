@@ -38,7 +38,8 @@ MatchingIndexMatcher::MatchingIndexMatcher(const ScanMatcherOptions& options)
 MatchResult MatchingIndexMatcher::match(const OccupancyVector& scan, const Pose2& predicted,
                                         const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) {
   if (sub_map_ == nullptr) throw std::logic_error("MatchingIndexMatcher::match before use_sub_map");
-  return (matches_++ == 0 ? first_matcher_ : matcher_).match(*sub_map_, scan, predicted, predicted_covariance, rng);
+  return (matches_++ == 0 ? first_matcher_ : matcher_)
+      .match(*sub_map_, scan, predicted, predicted_covariance, rng);
 }
 
 LikelihoodFieldMatcher::LikelihoodFieldMatcher(const LikelihoodMatcherOptions& options) : options_(options) {
@@ -52,8 +53,7 @@ void LikelihoodFieldMatcher::use_sub_map(const map::SubMap& sub_map) {
 
 MatchResult LikelihoodFieldMatcher::match(const OccupancyVector& scan, const Pose2& predicted,
                                           const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) {
-  if (!has_field_)
-    throw std::logic_error("LikelihoodFieldMatcher::match before use_sub_map");
+  if (!has_field_) throw std::logic_error("LikelihoodFieldMatcher::match before use_sub_map");
   return match_likelihood_field(field_, scan.points, predicted, predicted_covariance, options_, rng);
 }
 

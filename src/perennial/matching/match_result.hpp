@@ -22,8 +22,8 @@ struct MatchResult {
   /// The final refinement converged: sub-cell Gauss-Newton (eq. 1), Levenberg-Marquardt (likelihood),
   /// point-to-line (scan-to-scan; false there: the pose is the lattice pose, up to half a cell off).
   bool refined = false;
-  int evaluations = 0;  ///< poses scored
-  int iterations = 0;   ///< hill-climbing steps (eq. 1) or Levenberg-Marquardt iterations (likelihood)
+  int evaluations = 0;     ///< poses scored
+  int iterations = 0;      ///< hill-climbing steps (eq. 1) or Levenberg-Marquardt iterations (likelihood)
   std::size_t points = 0;  ///< scan points matched
   /// Eq. 1 only: the best sample far from the answer (ambiguity) and the counts at the best lattice pose.
   double second_best_score = 0.0;

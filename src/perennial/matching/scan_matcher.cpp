@@ -87,8 +87,9 @@ class LatticeScorer {
 
 }  // namespace
 
-MatchResult ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
-                             const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const {
+MatchResult ScanMatcher::match(const map::SubMap& sub_map, const OccupancyVector& scan,
+                               const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
+                               std::mt19937_64& rng) const {
   const ScanMatcherOptions& o = options_;
   MatchResult result;
   result.pose = predicted;

@@ -63,7 +63,7 @@ class ScanMatcher {
   /// score: eq. 1 at the best lattice pose; accepted: score >= acceptance_threshold; refined: the sub-cell
   /// refinement converged; iterations: climb steps; second_best_score and detail as MatchResult says.
   MatchResult match(const map::SubMap& sub_map, const OccupancyVector& scan, const Pose2& predicted,
-                  const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const;
+                    const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const;
 
  private:
   ScanMatcherOptions options_;

@@ -253,8 +253,8 @@ ScanToScanMatcher::ScanToScanMatcher(ScanToScanOptions options)
 }
 
 MatchResult ScanToScanMatcher::match(const ReferenceFrame& previous, const OccupancyVector& current,
-                                          const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
-                                          std::mt19937_64& rng) const {
+                                     const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
+                                     std::mt19937_64& rng) const {
   MatchResult r;
   r.pose = predicted;
   r.score = 0.5;  // eq. 1's "no information" until matched

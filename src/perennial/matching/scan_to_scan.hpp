@@ -1,9 +1,9 @@
 #pragma once
-// Scan-to-scan matching of map frames (paper section IV; used by mapping/map_builder.hpp): each frame is an occupancy grid oriented with
-// the car at its scan and containing all its points; the next scan is matched on it. The matching reuses
-// the map matcher (ScanMatcher: Gaussian samples of eq. 1, hill climbing, Gauss-Newton sub-cell
-// refinement with a covariance) with the previous frame's grid as the "map", so the result is the relative
-// pose T_prev_cur of the new car frame in the previous one.
+// Scan-to-scan matching of map frames (paper section IV; used by mapping/map_builder.hpp): each frame is an
+// occupancy grid oriented with the car at its scan and containing all its points; the next scan is matched on
+// it. The matching reuses the map matcher (ScanMatcher: Gaussian samples of eq. 1, hill climbing,
+// Gauss-Newton sub-cell refinement with a covariance) with the previous frame's grid as the "map", so the
+// result is the relative pose T_prev_cur of the new car frame in the previous one.
 //
 // The grid of a frame: cells at a measurement are occupied; their neighbours get a Gaussian fall-off
 // (sigma blur_sigma_cells) from 100 down to the unknown 50, everything else unknown. Free space is not
@@ -122,9 +122,8 @@ class ScanToScanMatcher {
   /// accepted: score >= acceptance_threshold; refined: the point-to-line refinement converged (false:
   /// the pose is the matcher's lattice pose, up to half a cell off, without the odometry prior); points:
   /// points matched.
-  MatchResult match(const ReferenceFrame& previous, const OccupancyVector& current,
-                         const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
-                         std::mt19937_64& rng) const;
+  MatchResult match(const ReferenceFrame& previous, const OccupancyVector& current, const Pose2& predicted,
+                    const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) const;
 
  private:
   ScanToScanOptions options_;
