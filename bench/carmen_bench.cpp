@@ -2,8 +2,8 @@
 // built once from the GMapping reference poses (0.05 m cells, as the peer measurement), then every
 // scan of the log is localized from raw odometry, starting at the first reference pose. One benchmark
 // iteration is the whole log (reading excluded); the counters give milliseconds per scan and the real-time
-// factor on one core. Two matchers: `index` (eq. 1, the localizer of the day folders) and `likelihood`
-// (the likelihood-field tracker, carmen_inputs.hpp; the CLI's default for CARMEN logs).
+// factor on one core. The Localizer with either matcher: `index` (eq. 1, the default of the day folders)
+// and `likelihood` (the likelihood field, the CLI's default for CARMEN logs).
 //
 //   build/<dir>/bench/carmen_bench [--carmen_dir=DIR] [--benchmark_filter=intel]
 // DIR defaults to ../shared/data/carmen next to the project (a log that is absent is skipped with a message).

@@ -86,6 +86,8 @@ void run_carmen(LocalizeArgs& a) {
   if (a.cmd->count("--match-every-s") > 0) lo.match_every_s = given.match_every_s;
   if (a.cmd->count("--max-range") > 0) lo.max_point_range_m = given.max_point_range_m;
   if (a.cmd->count("--field-sigma") > 0) lo.likelihood.field.sigma_m = given.likelihood.field.sigma_m;
+  if (a.cmd->count("--field-threshold") > 0)
+    lo.likelihood.acceptance_score = given.likelihood.acceptance_score;
   mapping::CarmenReadOptions read;
   if (a.spacing == "pi/n")
     read.spacing = mapping::BeamSpacing::kPiOverN;
@@ -143,7 +145,8 @@ void refuse_other_matcher_options(const LocalizeArgs& a) {
     for (const char* o : {"--threshold", "--poses", "--alpha", "--max-points"})
       refuse(o, "eq. 1 (--matcher index)");
   else
-    refuse("--field-sigma", "likelihood (--matcher likelihood)");
+    for (const char* o : {"--field-sigma", "--field-threshold"})
+      refuse(o, "likelihood (--matcher likelihood)");
 }
 
 void run(LocalizeArgs& a) {
@@ -202,6 +205,10 @@ const RegisterCommand kRegister([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--field-sigma", o.likelihood.field.sigma_m,
                   "Likelihood field sigma [m] (--matcher likelihood; CARMEN logs: 0.05)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--field-threshold", o.likelihood.acceptance_score,
+         "Likelihood score (mean field value) acceptance threshold (--matcher likelihood; CARMEN logs: 0.25)")
       ->capture_default_str();
   cmd->add_option("--match-every-m", o.match_every_m, "Match after this distance [m] (CARMEN: every scan)")
       ->capture_default_str();

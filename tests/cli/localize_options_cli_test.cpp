@@ -1,6 +1,6 @@
 // localize: every option acts on the inputs and matcher it is given with, or is refused naming why. The
 // eq. 1 options (--threshold, --poses, --alpha, --max-points) with the likelihood matcher, the likelihood
-// option (--field-sigma) with eq. 1: refused before any input is read.
+// options (--field-sigma, --field-threshold) with eq. 1: refused before any input is read.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -37,16 +37,18 @@ TEST(LocalizeOptionsCli, Eq1OptionsAreRefusedWithTheLikelihoodMatcher) {
     }
 }
 
-TEST(LocalizeOptionsCli, TheLikelihoodOptionIsRefusedWithEq1) {
+TEST(LocalizeOptionsCli, TheLikelihoodOptionsAreRefusedWithEq1) {
   if (!fs::exists(PERENNIAL_CLI_PATH)) GTEST_SKIP() << "CLI not built: " << PERENNIAL_CLI_PATH;
   // A day folder takes eq. 1 by default; a CARMEN log when asked.
-  for (const Input& in : {Input{"day", ""}, Input{"log.clf", "--matcher index"}}) {
-    const auto r = localize(in.dataset, "--field-sigma 0.1 " + in.matcher);
-    EXPECT_NE(r.exit_code, 0) << in.dataset << ": " << r.output;
-    EXPECT_NE(r.output.find("--field-sigma acts on the likelihood (--matcher likelihood) matcher only"),
-              std::string::npos)
-        << in.dataset << ": " << r.output;
-  }
+  for (const Input& in : {Input{"day", ""}, Input{"log.clf", "--matcher index"}})
+    for (const std::string option : {"--field-sigma 0.1", "--field-threshold 0.1"}) {
+      const auto r = localize(in.dataset, option + " " + in.matcher);
+      const std::string name = option.substr(0, option.find(' '));
+      EXPECT_NE(r.exit_code, 0) << in.dataset << " " << option << ": " << r.output;
+      EXPECT_NE(r.output.find(name + " acts on the likelihood (--matcher likelihood) matcher only"),
+                std::string::npos)
+          << in.dataset << " " << option << ": " << r.output;
+    }
   // Given with its own matcher, the option passes the check (the run then stops at the missing input).
   const auto r = localize("day", "--matcher likelihood --field-sigma 0.1");
   EXPECT_NE(r.exit_code, 0);

@@ -124,6 +124,7 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     // sigma 0.10 m gives intel 0.46 m, aces 0.36 m (with yields after one refusal and no score
     // condition), sigma 0.05 m 0.067 / 0.040 m.
     o.likelihood.field.sigma_m = 0.05;
+    o.likelihood.acceptance_score = 0.25;  // indoors the walls the map has hold most points
     o.likelihood.min_sigma_xy_result_m = 0.02;
     o.likelihood.min_sigma_yaw_result_rad = 0.005;
     // The gate yields after one refusal, if the match fits well. fr079's odometry turns 8-10 deg less

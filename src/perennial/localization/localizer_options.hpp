@@ -81,8 +81,14 @@ struct LocalizerOptions {
   matching::MatcherKind matcher_kind = matching::MatcherKind::kMatchingIndex;
   /// Eq. 1 matcher (matcher_kind kMatchingIndex; the recovery's wide search refines with it either way).
   matching::ScanMatcherOptions matcher;
-  /// Likelihood-field matcher (matcher_kind kLikelihoodField). Field sigma 0.10 m: the tiles' cell.
-  matching::LikelihoodMatcherOptions likelihood;
+  /// Likelihood-field matcher (matcher_kind kLikelihoodField): field sigma 0.10 m (the tiles' cell) and an
+  /// acceptance score of 0.05, not the indoor 0.25: on a changed lot most points fall on cars the map does
+  /// not have, and the right pose's mean field value drops as eq. 1's index does (docs/matchers.md).
+  matching::LikelihoodMatcherOptions likelihood = [] {
+    matching::LikelihoodMatcherOptions m;
+    m.acceptance_score = 0.05;
+    return m;
+  }();
   filter::PoseFilterOptions filter = [] {
     filter::PoseFilterOptions f;
     f.gate_probability = 0.999;  // a match far outside the filter's belief is an outlier, not a correction
