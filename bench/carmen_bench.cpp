@@ -2,8 +2,8 @@
 // built once from the GMapping reference poses (0.05 m cells, as the peer measurement), then every
 // scan of the log is localized from raw odometry, starting at the first reference pose. One benchmark
 // iteration is the whole log (reading excluded); the counters give milliseconds per scan and the real-time
-// factor on one core. Two matchers: `index` (eq. 1, the localizer of the day folders) and `likelihood`
-// (the likelihood-field tracker, carmen_inputs.hpp; the CLI's default for CARMEN logs).
+// factor on one core. The Localizer with either matcher: `index` (eq. 1, the default of the day folders)
+// and `likelihood` (the likelihood field, the CLI's default for CARMEN logs).
 //
 //   build/<dir>/bench/carmen_bench [--carmen_dir=DIR] [--benchmark_filter=intel]
 // DIR defaults to ../shared/data/carmen next to the project (a log that is absent is skipped with a message).
@@ -75,31 +75,26 @@ void BM_CarmenLocalize(benchmark::State& state, const std::string& name, bool li
   double drive_s = 0.0, busy_s = 0.0;
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
+    perennial::map::TileCacheOptions co = p->options.cache;
+    co.write_back = false;
+    perennial::map::TileCache cache(store, co);
+    lz::LocalizerOptions lo = p->options;
     if (likelihood) {
-      lz::DriveOptions d;
-      d.localizer = p->options;
-      d.initial_pose = p->start;
-      const lz::DriveResult r = lz::localize_carmen_likelihood(p->inputs, p->map_dir, d);
-      scans = r.summary.counters.scans;
-      accepted = r.summary.counters.accepted;
-      drive_s = r.summary.drive_duration_s;
-    } else {
-      perennial::map::TileCacheOptions co = p->options.cache;
-      co.write_back = false;
-      perennial::map::TileCache cache(store, co);
-      lz::Localizer loc(cache, p->options, p->start.pose, p->start.stamp);
-      double previous = p->start.stamp;
-      const auto& day = p->inputs.day;
-      for (const auto& scan : day.scans) {
-        if (scan.stamp < p->start.stamp) continue;
-        loc.predict(perennial::filter::increment_between(day.odometry, previous, scan.stamp));
-        previous = scan.stamp;
-        benchmark::DoNotOptimize(loc.process(scan));
-      }
-      scans = loc.counters().scans;
-      accepted = loc.counters().accepted;
-      drive_s = previous - p->start.stamp;
+      lo.matcher_kind = perennial::matching::MatcherKind::kLikelihoodField;
+      lo = lz::carmen_localizer_options(lo);
     }
+    lz::Localizer loc(cache, lo, p->start.pose, p->start.stamp);
+    double previous = p->start.stamp;
+    const auto& day = p->inputs.day;
+    for (const auto& scan : day.scans) {
+      if (scan.stamp < p->start.stamp) continue;
+      loc.predict(perennial::filter::increment_between(day.odometry, previous, scan.stamp));
+      previous = scan.stamp;
+      benchmark::DoNotOptimize(loc.process(scan));
+    }
+    scans = loc.counters().scans;
+    accepted = loc.counters().accepted;
+    drive_s = previous - p->start.stamp;
     busy_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   const double per_iteration = busy_s / static_cast<double>(state.iterations());

@@ -10,6 +10,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "perennial/core/car_body.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
@@ -156,10 +157,12 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, 
   // Every revolution's occupancy vector, motion-compensated with the odometry.
   sensor::OccupancyVectorOptions ov = options.occupancy;
   ov.max_range_m = std::min({ov.max_range_m, recording.sensors.lidar_max_range_m, options.max_point_range_m});
-  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (with 0.2 m of margin)
-    ov.ego_min_x_m = -recording.vehicle.rear_overhang_m - 0.2;
-    ov.ego_max_x_m = recording.vehicle.length_m - recording.vehicle.rear_overhang_m + 0.2;
-    ov.ego_half_width_m = 0.5 * recording.vehicle.width_m + 0.2;
+  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (core/car_body.hpp)
+    const CarBodyBox body = car_body_box(recording.vehicle.length_m, recording.vehicle.width_m,
+                                         recording.vehicle.rear_overhang_m, options.car_body_margin_m);
+    ov.ego_min_x_m = body.min_x_m;
+    ov.ego_max_x_m = body.max_x_m;
+    ov.ego_half_width_m = body.half_width_m;
   }
   const Eigen::Isometry3d T_car_lidar = recording.T_car_lidar.isometry();
   const sensor::OccupancyVectorBuilder builder(ov, T_car_lidar);

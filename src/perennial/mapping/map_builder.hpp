@@ -43,7 +43,7 @@
 #include "perennial/map/tile_cache.hpp"
 #include "perennial/mapping/chain_smoother.hpp"
 #include "perennial/mapping/relaxation.hpp"
-#include "perennial/mapping/scan_to_scan.hpp"
+#include "perennial/matching/scan_to_scan.hpp"
 
 namespace perennial::mapping {
 
@@ -135,7 +135,7 @@ struct MapBuilderOptions {
     return o;
   }();
   bool project = true;  ///< false: poses only, no tile writes (evaluation runs)
-  ScanToScanOptions scan_to_scan;
+  matching::ScanToScanOptions scan_to_scan;
   RelaxationOptions relaxation;
   map::MapUpdateOptions update{6, false};  ///< eq. 2 with delta 6; building ignores any mask
   /// The ray model of the projected frames (map_frame.hpp; build-map --hit-guard). A free ray that grazes
@@ -205,7 +205,7 @@ class MapBuilder {
  private:
   struct Frame {
     OccupancyVector scan;
-    ReferenceFrame
+    matching::ReferenceFrame
         reference;  ///< the match grid: only the newest frame keeps it (the next scan is matched on it)
     Pose2 odometry;
     Pose2 pose;  ///< chain pose, then optimised
@@ -231,9 +231,9 @@ class MapBuilder {
 
   map::TileCache* cache_;
   MapBuilderOptions options_;
-  ScanToScanMatcher matcher_;
+  matching::ScanToScanMatcher matcher_;
   std::mt19937_64 rng_;
-  ScanToScanMatcher loop_matcher_;
+  matching::ScanToScanMatcher loop_matcher_;
   std::mt19937_64 loop_rng_;  ///< its own stream: with no loop found the chain's matches are unchanged
   struct PastFrame {          ///< a final frame kept for loop closures (its scan, not its 2.5 MB grid)
     OccupancyVector scan;
@@ -247,8 +247,8 @@ class MapBuilder {
     std::vector<Point2f> points;  ///< car frame
     Pose2 pose;                   ///< chain pose when it became a keyframe
   };
-  std::vector<Keyframe> keyframes_;  ///< oldest first, at most local_map_keyframes
-  ReferenceFrame local_map_;         ///< the keyframes' points in the newest keyframe's car frame
+  std::vector<Keyframe> keyframes_;     ///< oldest first, at most local_map_keyframes
+  matching::ReferenceFrame local_map_;  ///< the keyframes' points in the newest keyframe's car frame
   std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed
   bool buffer_has_anchor_ = false;
   std::vector<ChainFix> fixes_;
