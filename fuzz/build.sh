@@ -6,6 +6,7 @@
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
 root=$(dirname "$here")
+bash "$root/scripts/install-deps.sh" --fuzz >&2
 out=${FUZZ_OUT:-/tmp/perennial_fuzz}
 CXX=${CXX:-clang++-14}
 mkdir -p "$out/obj"

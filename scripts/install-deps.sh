@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs every build, test and tool dependency of perennial from Debian 12 packages.
 # Safe to run twice: apt-get skips what is already installed. Run as root (or with sudo).
+#   scripts/install-deps.sh          build, test and tool dependencies
+#   scripts/install-deps.sh --fuzz   ... and the libFuzzer toolchain (fuzz/build.sh)
 set -euo pipefail
 
 PACKAGES=(
@@ -10,8 +12,9 @@ PACKAGES=(
   libsqlite3-dev liblz4-dev libzstd-dev libbz2-dev
   librosbag-storage-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  tcpdump python3-matplotlib chromium
+  tcpdump python3-matplotlib python3-yaml chromium
 )
+if [ "${1:-}" = "--fuzz" ]; then PACKAGES+=(clang-14 libclang-rt-14-dev llvm-14); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -206,6 +206,8 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
                   "Elastic chain: sigma of a loop-closure fix (the earlier pass's error) [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
+  cmd->add_flag("--wait", o.cache.wait_for_lock,
+                "Another process is writing the map folder: wait for it (default: fail at once)");
   perennial::cli::add_topic_options(cmd, args->recording);
   perennial::cli::add_calibration_options(cmd, args->recording);
   perennial::cli::add_origin_option(cmd, args->recording);

@@ -181,6 +181,8 @@ void refuse_other_matcher_options(const LocalizeArgs& a) {
 }
 
 void run(LocalizeArgs& a) {
+  if (a.cmd->count("--wait") > 0 && a.update == "none" && a.cmd->count("--update") > 0)
+    throw OptionsError("--wait: a run with --update none never writes the map, so it never waits for a writer");
   a.options.localizer.update = localization::parse_update_mode(a.update);
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
   // Eq. 1 (the paper's) on day folders and bags, the likelihood field on CARMEN logs (README), unless
@@ -265,6 +267,8 @@ const RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of the random poses")->capture_default_str();
+  cmd->add_flag("--wait", o.cache.wait_for_lock,
+                "Another process is updating the map: wait for it (default: fail at once); only with --update");
   add_topic_options(cmd, args->recording);
   add_calibration_options(cmd, args->recording);
   cmd->callback([args] { run(*args); });

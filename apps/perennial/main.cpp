@@ -6,6 +6,7 @@
 #include <iostream>
 
 #include "command_registry.hpp"
+#include "perennial/map/map_lock.hpp"
 #include "perennial/core/error.hpp"
 
 int main(int argc, char** argv) {
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const perennial::map::MapLockedError& e) {  // another writer holds the map: try again later
+    std::cerr << "perennial: error: " << e.what() << "\n";
+    return 75;  // EX_TEMPFAIL
   } catch (const perennial::InputError& e) {
     std::cerr << "perennial: error: " << e.what() << "\n";
     return 2;

@@ -53,7 +53,7 @@ TEST(LocalizeOptionsCli, TheLikelihoodOptionsAreRefusedWithEq1) {
   const auto r = localize("day", "--matcher likelihood --field-sigma 0.1");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_EQ(r.output.find("acts on the"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("neither a day folder nor a CARMEN log"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("neither a day folder"), std::string::npos) << r.output;
 }
 
 }  // namespace

@@ -100,9 +100,13 @@ TEST_F(SimulatedDayAsBags, LocalizeAndBuildMapGiveTheDayFoldersResults) {
   EXPECT_NE(e.exit_code, 0);
   EXPECT_NE(e.output.find("no such topic"), std::string::npos) << e.output;
   EXPECT_NE(e.output.find("/velodyne_packets"), std::string::npos) << "lists the topics: " << e.output;
-  e = localize(path("day2.bag"), "refused3", "--matcher index");
+  e = localize(path("day2.bag"), "refused3", "--beam-spacing pi/n");
   EXPECT_NE(e.exit_code, 0);
   EXPECT_NE(e.output.find("CARMEN logs only"), std::string::npos) << e.output;
+  // The matcher is a choice for every source.
+  e = localize(path("day2.bag"), "likelihood", "--matcher likelihood");
+  EXPECT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_NE(e.output.find("truth: simulator"), std::string::npos) << e.output;
 
   // The map built from the bag is the map built from the folder.
   if (std::getenv("PERENNIAL_SANITIZED")) return;  // two matched map builds (~15 s in release)

@@ -55,7 +55,7 @@ TEST(FixedMask, RasterisesPolygonsDiscsAndBandsFromGeoJson) {
 
 TEST(FixedMask, KeepsOccupancyAndReportsBadFiles) {
   testing::TempDir dir("mask_bad");
-  const TileStore store = TileStore::create(dir.path / "map", MapMetadata{});
+  TileStore store = TileStore::create(dir.path / "map", MapMetadata{});
   Tile t = Tile::unknown({0, 0}, 300);
   t.occupancy[0] = 99;
   store.save(t);

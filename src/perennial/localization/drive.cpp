@@ -82,6 +82,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   map::TileCacheOptions cache_options = options.localizer.cache;
   cache_options.write_back = options.localizer.update != UpdateMode::kNone;
   map::TileCache cache(store, cache_options);
+  cache.set_commit_info({in.name, to_string(options.localizer.update)});  // perennial map log
 
   std::optional<Localizer> localizer;
   double previous_stamp = 0.0;

@@ -52,7 +52,8 @@ io::RgbImage render_mosaic(const TileStore& store, const CellRect& rect, const M
   const TileGrid& grid = store.grid();
   const int n = grid.cells_per_side();
   const std::int64_t w_cells = rect.width(), h_cells = rect.height();
-  if (w_cells <= 0 || h_cells <= 0 || w_cells * h_cells > 400'000'000)
+  if (w_cells <= 0 || h_cells <= 0 || w_cells > 400'000'000 || h_cells > 400'000'000 ||
+      w_cells * h_cells > 400'000'000)
     throw std::invalid_argument("mosaic: region is empty or larger than 400 million cells (use downsampling)");
   const int w = static_cast<int>((w_cells + ds - 1) / ds), h = static_cast<int>((h_cells + ds - 1) / ds);
   // Accumulate per output pixel: sum of occupancy, count, fixed count.

@@ -10,14 +10,37 @@ namespace perennial::map {
 TileCache::TileCache(TileStore& store, TileCacheOptions options) : store_(store), options_(options) {
   if (options_.keep_scans < 0) throw std::invalid_argument("tile cache: keep_scans must be >= 0");
   if (options_.max_tiles < 1) throw std::invalid_argument("tile cache: max_tiles must be >= 1");
+  if (options_.write_back) {
+    store_.begin_update(TileStoreOptions{options_.wait_for_lock});
+    updating_ = true;
+  }
+  uncaught_at_construction_ = std::uncaught_exceptions();
 }
 
 TileCache::~TileCache() {
+  if (!updating_) return;
   try {
-    if (options_.write_back) flush();
+    if (std::uncaught_exceptions() > uncaught_at_construction_) {
+      const bool pending = store_.staged_tiles() > 0 ||
+                           std::any_of(entries_.begin(), entries_.end(), [](const auto& e) { return e.second.dirty; });
+      if (pending)
+        spdlog::warn("{}: the update was interrupted by an error: not committed (the map stays at generation {})",
+                     store_.directory().string(), store_.generation());
+      store_.abandon();
+    } else {
+      flush();
+    }
   } catch (const std::exception& e) {
-    spdlog::error("tile cache: could not write tiles back: {}", e.what());
+    spdlog::error("tile cache: could not commit the map update (nothing of it is visible): {}", e.what());
+    store_.abandon();
   }
+  store_.end_update();
+}
+
+void TileCache::discard() {
+  if (!updating_) return;
+  store_.abandon();
+  entries_.clear();  // tiles read back from the dropped files go too: the next require reads the map
 }
 
 Tile& TileCache::require(TileKey key) {
@@ -61,7 +84,7 @@ void TileCache::mark_dirty(TileKey key) {
 
 void TileCache::evict(std::unordered_map<TileKey, Entry, TileKeyHash>::iterator it, bool forced) {
   if (it->second.dirty && options_.write_back) {
-    store_.save_occupancy(it->second.tile);  // throws before erasing: a tile that cannot be written is kept
+    store_.stage_occupancy(it->second.tile);  // throws before erasing: a tile that cannot be written is kept
     ++stats_.write_backs;
   }
   entries_.erase(it);
@@ -89,12 +112,15 @@ void TileCache::end_scan() {
 
 void TileCache::flush() {
   if (!options_.write_back) return;
+  std::uint64_t written = 0;
   for (auto& [key, entry] : entries_) {
     if (!entry.dirty) continue;
-    store_.save_occupancy(entry.tile);
-    entry.dirty = false;
-    ++stats_.write_backs;
+    store_.stage_occupancy(entry.tile);  // a new file; visible only at the commit below
+    ++written;
   }
+  store_.commit(commit_info_);  // all of the update or, if it throws, none of it
+  for (auto& [key, entry] : entries_) entry.dirty = false;
+  stats_.write_backs += written;
 }
 
 std::size_t TileCache::memory_bytes() const {

@@ -1,6 +1,7 @@
 #include "perennial/map/tile_store.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cstdio>
@@ -8,6 +9,7 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/io/png_image.hpp"
+#include "perennial/map/map_lock.hpp"
 #include "perennial/map/tile_codec.hpp"
 
 namespace perennial::map {
@@ -31,20 +33,54 @@ TileStore TileStore::create(const fs::path& dir, const MapMetadata& metadata) {
   }
   fs::create_directories(dir / "tiles");
   fs::create_directories(dir / "mask");
-  write_map_metadata(manifest, metadata);
-  return TileStore(dir, metadata);
+  {
+    const auto lock = MapLock::acquire(dir);  // two creators: one writes map.yaml, the other reuses it
+    if (!fs::exists(manifest)) write_map_metadata(manifest, metadata);
+  }
+  return open(dir);
 }
 
 TileStore TileStore::open(const fs::path& dir) {
   if (!fs::is_directory(dir)) throw InputError(fmt::format("{}: no such map folder", dir.string()));
   TileStore store(dir, read_map_metadata(dir / "map.yaml"));
-  fs::create_directories(dir / "tiles");
-  fs::create_directories(dir / "mask");
+  std::error_code ec;  // a read-only map folder stays readable
+  fs::create_directories(dir / "tiles", ec);
+  fs::create_directories(dir / "mask", ec);
+  store.refresh_head();
   return store;
 }
 
+TileStore TileStore::open(const fs::path& dir, std::int64_t generation) {
+  TileStore store = open(dir);
+  if (generation != store.generation_) {
+    Generation g = read_generation(dir, generation);
+    store.generation_ = generation;
+    store.versioned_ = true;  // generation 0 of a map with generations: its table, frozen
+    store.table_ = std::move(g.tiles);
+    store.read_only_ = true;
+  }
+  return store;
+}
+
+void TileStore::refresh_head() {
+  const auto head = read_head(dir_);
+  if (!head) {
+    generation_ = 0;
+    versioned_ = false;
+    table_.clear();
+    return;
+  }
+  Generation g = read_generation(dir_, *head);
+  generation_ = *head;
+  versioned_ = true;
+  table_ = std::move(g.tiles);
+}
+
 fs::path TileStore::occupancy_path(TileKey k) const {
-  return dir_ / "tiles" / fmt::format("tile_{}_{}.png", k.x, k.y);
+  if (const auto s = staged_.find(k); s != staged_.end()) return dir_ / "tiles" / s->second.file;
+  if (versioned_)
+    if (const auto t = table_.find(k); t != table_.end()) return dir_ / "tiles" / t->second;
+  return dir_ / "tiles" / plain_tile_name(k);
 }
 fs::path TileStore::mask_path(TileKey k) const {
   return dir_ / "mask" / fmt::format("mask_{}_{}.png", k.x, k.y);
@@ -87,12 +123,17 @@ std::uint8_t encode_mask(std::uint8_t v) { return mask_to_pixel(v); }
 
 }  // namespace
 
-std::optional<Tile> TileStore::load(TileKey key) const {
-  const fs::path occ = occupancy_path(key);
+std::optional<Tile> TileStore::load_files(TileKey key, const fs::path& occ) const {
   const fs::path mask = mask_path(key);
-  const bool has_occ = fs::exists(occ);
+  const bool has_occ = !occ.empty() && fs::exists(occ);
   const bool has_mask = fs::exists(mask);
-  if (!has_occ && !has_mask) return std::nullopt;
+  if (!has_occ && !has_mask) {
+    if (!occ.empty() && versioned_)  // the generation names a file that is gone
+      throw InputError(fmt::format("{}: tile file of generation {} is missing", occ.string(), generation_));
+    return std::nullopt;
+  }
+  if (!has_occ && !occ.empty() && versioned_)
+    throw InputError(fmt::format("{}: tile file of generation {} is missing", occ.string(), generation_));
   const int side = grid_.cells_per_side();
   Tile tile = Tile::unknown(key, side);
   if (has_occ) tile.occupancy = read_layer(occ, side, decode_occupancy);
@@ -100,37 +141,141 @@ std::optional<Tile> TileStore::load(TileKey key) const {
   return tile;
 }
 
-void TileStore::save(const Tile& tile) const {
+std::optional<Tile> TileStore::load_committed(TileKey key) const {
+  if (!versioned_) return load_files(key, dir_ / "tiles" / plain_tile_name(key));
+  const auto t = table_.find(key);
+  return load_files(key, t == table_.end() ? fs::path() : dir_ / "tiles" / t->second);
+}
+
+std::optional<Tile> TileStore::load(TileKey key) const {
+  if (const auto s = staged_.find(key); s != staged_.end()) return load_files(key, dir_ / "tiles" / s->second.file);
+  return load_committed(key);
+}
+
+void TileStore::save(const Tile& tile) {
   save_occupancy(tile);
   if (tile.has_mask()) save_mask(tile);
 }
 
-void TileStore::save_occupancy(const Tile& tile) const {
+void TileStore::write_occupancy_file(const fs::path& path, const Tile& tile) const {
   const int side = grid_.cells_per_side();
   if (tile.side != side || tile.occupancy.size() != static_cast<std::size_t>(side) * side)
     throw std::logic_error(fmt::format("tile ({}, {}) has {} cells per side, the map {}", tile.key.x,
                                        tile.key.y, tile.side, side));
-  io::write_gray_png(occupancy_path(tile.key), to_image(tile.occupancy, side, encode_occupancy));
+  io::write_gray_png(path, to_image(tile.occupancy, side, encode_occupancy));
+}
+
+void TileStore::save_occupancy(const Tile& tile) {
+  if (updating()) {
+    stage_occupancy(tile);
+    return;
+  }
+  begin_update();
+  try {
+    if (!versioned_) {
+      write_occupancy_file(dir_ / "tiles" / plain_tile_name(tile.key), tile);  // generation 0: as before
+    } else {
+      stage_occupancy(tile);
+      commit({"", "save"});
+    }
+  } catch (...) {
+    end_update();
+    throw;
+  }
+  end_update();
 }
 
 void TileStore::save_mask(const Tile& tile) const {
   if (!tile.has_mask()) return;
+  const auto lock = MapLock::acquire(dir_);
   io::write_gray_png(mask_path(tile.key), to_image(tile.fixed, tile.side, encode_mask));
+}
+
+void TileStore::begin_update(const TileStoreOptions& options) {
+  if (read_only_)
+    throw std::logic_error(fmt::format("{}: generation {} was opened read-only", dir_.string(), generation_));
+  if (update_depth_ == 0) {
+    lock_ = MapLock::acquire(dir_, options.wait_for_lock);
+    try {
+      refresh_head();  // under the lock: nobody commits until we are done
+    } catch (...) {
+      lock_.reset();
+      throw;
+    }
+  }
+  ++update_depth_;
+}
+
+void TileStore::end_update() {
+  if (update_depth_ == 0) return;
+  if (--update_depth_ == 0) {
+    staged_.clear();
+    lock_.reset();
+  }
+}
+
+void TileStore::abandon() { staged_.clear(); }
+
+void TileStore::stage_occupancy(const Tile& tile) {
+  if (!updating()) throw std::logic_error("tile store: stage_occupancy outside begin_update/end_update");
+  const std::int64_t next = generation_ + 1;
+  const std::string file = generation_tile_name(tile.key, next);
+  // Cells changed against the committed generation (the update's own earlier version does not count).
+  std::uint64_t changed = 0;
+  const std::optional<Tile> base = load_committed(tile.key);
+  for (std::size_t i = 0; i < tile.occupancy.size(); ++i)
+    changed += (base && i < base->occupancy.size() ? base->occupancy[i] : kUnknownValue) != tile.occupancy[i];
+  write_occupancy_file(dir_ / "tiles" / file, tile);  // a new name: never a file a generation uses
+  staged_[tile.key] = Staged{file, changed};
+}
+
+std::int64_t TileStore::commit(const CommitInfo& info) {
+  if (!updating()) throw std::logic_error("tile store: commit outside begin_update/end_update");
+  if (staged_.empty()) return generation_;
+  Generation g;
+  g.tiles = versioned_ ? table_ : scan_plain_tiles(dir_);
+  g.info.generation = generation_ + 1;
+  g.info.parent = generation_;
+  g.info.date = utc_now_iso8601();
+  g.info.drive = info.drive;
+  g.info.mode = info.mode.empty() ? std::string("update") : info.mode;
+  g.info.tiles_written = staged_.size();
+  for (const auto& [key, s] : staged_) {
+    g.tiles[key] = s.file;
+    g.info.cells_changed += s.cells_changed;
+  }
+  g.info.tiles = g.tiles.size();
+  write_generation_manifest(dir_, g);  // durable before HEAD names it
+  write_head(dir_, g.info.generation);  // the commit point
+  generation_ = g.info.generation;
+  versioned_ = true;
+  table_ = std::move(g.tiles);
+  staged_.clear();
+  return generation_;
 }
 
 std::vector<TileKey> TileStore::list() const {
   std::set<TileKey> keys;
-  for (const char* sub : {"tiles", "mask"}) {
-    const fs::path d = dir_ / sub;
-    if (!fs::is_directory(d)) continue;
+  if (versioned_) {
+    for (const auto& [k, f] : table_) keys.insert(k);
+  } else {
+    for (const auto& [k, f] : scan_plain_tiles(dir_)) keys.insert(k);
+  }
+  for (const auto& [k, s] : staged_) keys.insert(k);
+  const fs::path d = dir_ / "mask";
+  if (fs::is_directory(d)) {
     for (const auto& entry : fs::directory_iterator(d)) {
       const std::string name = entry.path().filename().string();
       int x = 0, y = 0;
       char tail = 0;
-      if ((std::sscanf(name.c_str(), "tile_%d_%d.pn%c", &x, &y, &tail) == 3 ||
-           std::sscanf(name.c_str(), "mask_%d_%d.pn%c", &x, &y, &tail) == 3) &&
-          tail == 'g' && name.ends_with(".png"))
-        keys.insert({x, y});
+      if (std::sscanf(name.c_str(), "mask_%d_%d.pn%c", &x, &y, &tail) == 3 && tail == 'g' &&
+          name.ends_with(".png")) {
+        if (fmt::format("mask_{}_{}.png", x, y) == name)
+          keys.insert({x, y});
+        else
+          spdlog::warn("{}: not a mask name (mask_<ix>_<iy>.png with plain integers): ignored",
+                       entry.path().string());
+      }
     }
   }
   return {keys.begin(), keys.end()};

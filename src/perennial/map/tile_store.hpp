@@ -2,14 +2,37 @@
 // A map folder on disk: map.yaml, tiles/tile_<ix>_<iy>.png (occupancy) and mask/mask_<ix>_<iy>.png
 // (fixed structures). Every write is atomic; a corrupt, truncated or wrong-size tile is an error naming
 // the file and is never replaced by a blank tile.
+//
+// Generations (docs/map-generations.md): a store reads the generation MAP/HEAD named when it was opened
+// (a map without HEAD is generation 0: tiles/tile_<ix>_<iy>.png, read as they are on disk). An update
+// (begin_update .. commit) takes the map's writer lock, writes each changed tile as a new file and makes
+// them all visible at once in commit(); until then other stores and processes see the previous generation.
+#include <cstdint>
 #include <filesystem>
+#include <map>
+#include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
+#include "perennial/map/map_generations.hpp"
 #include "perennial/map/map_metadata.hpp"
 #include "perennial/map/tile.hpp"
 
 namespace perennial::map {
+
+class MapLock;
+
+struct TileStoreOptions {
+  /// A writer finding the map locked by another process waits for it instead of failing at once.
+  bool wait_for_lock = false;
+};
+
+/// What a commit records about the update (perennial map log).
+struct CommitInfo {
+  std::string drive;  ///< the drive (day) name
+  std::string mode;   ///< the update mode
+};
 
 class TileStore {
  public:
@@ -18,6 +41,9 @@ class TileStore {
   static TileStore create(const std::filesystem::path& dir, const MapMetadata& metadata);
   /// Opens an existing map folder. Throws InputError when map.yaml is missing or wrong.
   static TileStore open(const std::filesystem::path& dir);
+  /// Opens generation N of the map, read-only (perennial map checkout); throws InputError if it does not
+  /// exist or was pruned.
+  static TileStore open(const std::filesystem::path& dir, std::int64_t generation);
 
   [[nodiscard]] const std::filesystem::path& directory() const { return dir_; }
   [[nodiscard]] const MapMetadata& metadata() const { return metadata_; }
@@ -25,23 +51,65 @@ class TileStore {
 
   /// The tile, with its mask layer when a mask file exists; std::nullopt when neither file exists.
   [[nodiscard]] std::optional<Tile> load(TileKey key) const;
-  /// Writes the occupancy layer and, if the tile has one, the mask layer (each atomically).
-  void save(const Tile& tile) const;
-  /// Writes only the occupancy layer (the tile cache: a drive changes occupancy, never the mask).
-  void save_occupancy(const Tile& tile) const;
-  /// Writes only the mask layer (e.g. rasterised from GeoJSON), leaving the occupancy file as it is.
+  /// Writes the occupancy layer and, if the tile has one, the mask layer.
+  void save(const Tile& tile);
+  /// Writes the occupancy layer. During an update: staged until commit(). Otherwise on a map with
+  /// generations: a one-tile generation is committed; on a map without (generation 0): the plain file is
+  /// replaced atomically, as before. Takes the writer lock for the write.
+  void save_occupancy(const Tile& tile);
+  /// Writes only the mask layer (e.g. rasterised from GeoJSON), leaving the occupancy file as it is. Masks
+  /// are not versioned by generations; the write takes the writer lock.
   void save_mask(const Tile& tile) const;
 
-  /// Keys of all tiles with an occupancy or a mask file, sorted.
+  /// Keys of all tiles with an occupancy or a mask file, sorted (the update's staged tiles included).
   [[nodiscard]] std::vector<TileKey> list() const;
+  /// The occupancy file the store reads for `key` (tiles/tile_<ix>_<iy>.png when the key has none).
   [[nodiscard]] std::filesystem::path occupancy_path(TileKey key) const;
   [[nodiscard]] std::filesystem::path mask_path(TileKey key) const;
 
+  /// The generation this store reads (0: a map without generations).
+  [[nodiscard]] std::int64_t generation() const { return generation_; }
+
+  // ---- Updates: one generation, all of its tiles or none.
+  /// Takes the writer lock (MapLockedError when another process holds it, unless wait_for_lock) and moves
+  /// the store to the current HEAD. Nested calls are counted; the lock is released by the last end_update().
+  void begin_update(const TileStoreOptions& options = {});
+  [[nodiscard]] bool updating() const { return update_depth_ > 0; }
+  /// Writes the tile as a new file of the generation being made (durable, invisible to others until
+  /// commit); load() of this store reads it back. Requires begin_update().
+  void stage_occupancy(const Tile& tile);
+  [[nodiscard]] std::size_t staged_tiles() const { return staged_.size(); }
+  /// Makes the staged tiles one new generation (manifest, then HEAD replaced atomically) and returns it;
+  /// with nothing staged returns the current generation and writes nothing. On failure nothing becomes
+  /// visible, the staged tiles are kept and the error names the file.
+  std::int64_t commit(const CommitInfo& info = {});
+  /// Drops the staged tiles (their files become orphans, removed by prune).
+  void abandon();
+  /// Ends an update started by begin_update (the staged tiles, if any, are dropped at the last one).
+  void end_update();
+
  private:
   TileStore(std::filesystem::path dir, MapMetadata metadata);
+  void refresh_head();
+  [[nodiscard]] std::optional<Tile> load_committed(TileKey key) const;
+  [[nodiscard]] std::optional<Tile> load_files(TileKey key, const std::filesystem::path& occ) const;
+  void write_occupancy_file(const std::filesystem::path& path, const Tile& tile) const;
+
+  struct Staged {
+    std::string file;
+    std::uint64_t cells_changed = 0;
+  };
+
   std::filesystem::path dir_;
   MapMetadata metadata_;
   TileGrid grid_;
+  std::int64_t generation_ = 0;
+  bool versioned_ = false;  ///< false: generation 0, plain files read as they are on disk
+  bool read_only_ = false;  ///< opened at an older generation
+  TileTable table_;         ///< versioned_: the generation's tile -> file table
+  int update_depth_ = 0;
+  std::shared_ptr<MapLock> lock_;
+  std::map<TileKey, Staged> staged_;
 };
 
 }  // namespace perennial::map

@@ -171,6 +171,7 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
     store.emplace(map::TileStore::create(
         map_dir, map::MapMetadata{recording.origin ? recording.georeference() : Georeference(), options.grid}));
     cache.emplace(*store, options.cache);
+    cache->set_commit_info({recording.name, "build-map"});
   } else {
     options.builder.project = false;
   }
@@ -265,6 +266,7 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
     // No GPS in these logs: the default georeference (the tiles are in the log's odometry frame).
     store.emplace(map::TileStore::create(map_dir, map::MapMetadata{Georeference(), options.grid}));
     cache.emplace(*store, options.cache);
+    cache->set_commit_info({"CARMEN log", "build-map"});
   } else {
     options.builder.project = false;
   }
