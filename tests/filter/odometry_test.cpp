@@ -115,6 +115,26 @@ TEST(OdometryIntegrator, TimestampGoingBackwardsNamesStreamAndTime) {
   }
 }
 
+TEST(OdometryIntegrator, ReadingsNoCarMakesAreErrorsNamingStreamAndTime) {
+  // A corrupt CAN frame (1e6 m/s) or a gyro fault would make the drive diverge with exit 0.
+  OdometryIntegrator integrator;
+  integrator.add(WheelSpeeds{10.0, 1, 1, 1, 1});
+  try {
+    integrator.add(WheelSpeeds{10.02, 1, 1, 1e6, 1});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("wheel speeds: 1e+06 m/s at t=10.02"), std::string::npos) << e.what();
+  }
+  try {
+    integrator.add(ImuSample{10.0, 0, 0, -45.0});
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("IMU: yaw rate -45"), std::string::npos) << e.what();
+  }
+  integrator.add(WheelSpeeds{10.04, 30, 30, 30, 30});  // 108 km/h and a sharp turn are a car's
+  integrator.add(ImuSample{10.01, 0, 0, 2.0});
+}
+
 TEST(OdometryIntegrator, GapIsBridgedAndReported) {
   // Straight line at 2 m/s with wheel samples missing between 2.0 s and 2.5 s.
   std::vector<WheelSpeeds> wheels;

@@ -123,3 +123,19 @@ TEST(ScanMatcher, ThePeakNearestThePredictionWinsUnlessAFartherOneIsClearlyHighe
 
 }  // namespace
 }  // namespace perennial::matching
+
+namespace perennial::matching {
+namespace {
+
+TEST(ScanMatcherOptions, PoseCountsADriveCannotAffordAreRefused) {
+  ScanMatcherOptions o;
+  o.num_poses = 100000000;
+  EXPECT_THROW(o.validate(), OptionsError);
+  o.num_poses = 0;
+  EXPECT_THROW(o.validate(), OptionsError);
+  o.num_poses = ScanMatcherOptions::kMaxPoses;
+  EXPECT_NO_THROW(o.validate());
+}
+
+}  // namespace
+}  // namespace perennial::matching

@@ -15,6 +15,8 @@ void OdometryOptions::validate() const {
   if (!(max_gap_s > 0.0))
     throw OptionsError(fmt::format("odometry: max_gap_s must be > 0, got {}", max_gap_s));
   if (!std::isfinite(gyro_bias_rad_s)) throw OptionsError("odometry: gyro_bias_rad_s must be finite");
+  if (!(max_wheel_speed_mps > 0.0) || !(max_yaw_rate_rad_s > 0.0))
+    throw OptionsError("odometry: max_wheel_speed_mps and max_yaw_rate_rad_s must be > 0");
 }
 
 double forward_speed(const sensor::WheelSpeeds& w, const OdometryOptions& options) {
@@ -37,6 +39,9 @@ OdometryIntegrator::OdometryIntegrator(const OdometryOptions& options, const Pos
 void OdometryIntegrator::add(const sensor::ImuSample& s) {
   if (!std::isfinite(s.stamp) || !std::isfinite(s.gyro_z))
     throw InputError(fmt::format("IMU: non-finite sample at t={:.6f} s", s.stamp));
+  if (std::abs(s.gyro_z) > options_.max_yaw_rate_rad_s)
+    throw InputError(fmt::format("IMU: yaw rate {:.4g} rad/s at t={:.6f} s is beyond any car's ({} rad/s)", s.gyro_z,
+                                 s.stamp, options_.max_yaw_rate_rad_s));
   if (have_last_imu_) {
     if (s.stamp < last_imu_stamp_)
       throw InputError(
@@ -60,6 +65,10 @@ void OdometryIntegrator::add(const sensor::WheelSpeeds& w) {
   if (!std::isfinite(w.stamp) || !std::isfinite(w.front_left) || !std::isfinite(w.front_right) ||
       !std::isfinite(w.rear_left) || !std::isfinite(w.rear_right))
     throw InputError(fmt::format("wheel speeds: non-finite sample at t={:.6f} s", w.stamp));
+  for (const double v : {w.front_left, w.front_right, w.rear_left, w.rear_right})
+    if (std::abs(v) > options_.max_wheel_speed_mps)
+      throw InputError(fmt::format("wheel speeds: {:.4g} m/s at t={:.6f} s is beyond any car's ({} m/s)", v, w.stamp,
+                                   options_.max_wheel_speed_mps));
   if (have_last_wheel_) {
     if (w.stamp < last_wheel_stamp_)
       throw InputError(

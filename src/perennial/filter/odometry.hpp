@@ -29,6 +29,10 @@ struct OdometryOptions {
   double gyro_bias_rad_s = 0.0;
   /// A stream interval longer than this is reported as a gap [s]; integration still bridges it.
   double max_gap_s = 0.2;
+  /// Readings beyond these are not a car's (a corrupt CAN frame, a gyro fault): an InputError naming the
+  /// stream and the time, as a NaN is, rather than a drive that diverges with exit 0.
+  double max_wheel_speed_mps = 100.0;
+  double max_yaw_rate_rad_s = 20.0;
 
   /// Throws perennial::OptionsError when a value is out of range.
   void validate() const;

@@ -18,6 +18,7 @@ namespace perennial::matching {
 
 struct ScanMatcherOptions {
   int num_poses = 300;               ///< N random poses per match (paper: "a random number of poses")
+  static constexpr int kMaxPoses = 100000;  ///< validate() refuses more
   double spread_scale = 3.0;         ///< search sigma = spread_scale * the predicted pose's sigma
   double min_sigma_xy_m = 0.10;      ///< floor of the search sigma in x and y [m]
   double max_sigma_xy_m = 1.50;      ///< ceiling [m]
