@@ -17,33 +17,14 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/recording/message_schemas.hpp"
+#include "recording_test_dir.hpp"
 
 namespace perennial::sensor::recording {
 namespace {
 
 namespace fs = std::filesystem;
 
-// A folder of its own for each test, removed at the end.
-class TempDir {
- public:
-  TempDir() {
-    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("perennial_ros1_bag_" + std::to_string(::getpid()) + "_" +
-                                         test->test_suite_name() + "_" + test->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using perennial::sensor::recording::testing::TempDir;
 
 const fs::path kRealBag = fs::path(PERENNIAL_SHARED_DATA_DIR) / "rosbag" / "robot_localization_test1.bag";
 

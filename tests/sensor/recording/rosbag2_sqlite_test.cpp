@@ -19,6 +19,7 @@
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/recording/mcap.hpp"
 #include "perennial/sensor/recording/message_log.hpp"
+#include "recording_test_dir.hpp"
 
 namespace perennial::sensor::recording {
 namespace {
@@ -30,27 +31,7 @@ const fs::path kRosbag2 = fs::path(PERENNIAL_SHARED_DATA_DIR) / "rosbag2";
 #define SKIP_WITHOUT(file) \
   if (!fs::exists(file)) GTEST_SKIP() << (file).string() << " is absent (shared data not installed)"
 
-// A folder of its own for each test, removed at the end.
-class TempDir {
- public:
-  TempDir() {
-    const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = fs::temp_directory_path() / ("perennial_rosbag2_" + std::to_string(::getpid()) + "_" +
-                                         test->test_suite_name() + "_" + test->name());
-    fs::remove_all(path_);
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    fs::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  [[nodiscard]] fs::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  fs::path path_;
-};
+using perennial::sensor::recording::testing::TempDir;
 
 struct Read {
   std::string topic;
