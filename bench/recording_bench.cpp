@@ -31,7 +31,8 @@ std::uintmax_t size_of(const fs::path& p) {
   if (!fs::is_directory(p)) return fs::file_size(p);
   std::uintmax_t n = 0;
   for (const auto& e : fs::recursive_directory_iterator(p))
-    if (e.is_regular_file() && e.path().extension() != ".bag" && e.path().extension() != ".mcap") n += e.file_size();
+    if (e.is_regular_file() && e.path().extension() != ".bag" && e.path().extension() != ".mcap")
+      n += e.file_size();
   return n;
 }
 
@@ -91,10 +92,13 @@ int main(int argc, char** argv) {
       decode.decoder.laser_windows =
           perennial::sensor::band_range_windows(decode.decoder.calibration, ov, d.T_car_lidar.isometry());
       std::size_t scans = 0, points = 0;
-      d.read_revolutions(decode, [&](perennial::sensor::LidarRevolution&& rev) {
-        ++scans;
-        points += rev.points.size();
-      }, nullptr);
+      d.read_revolutions(
+          decode,
+          [&](perennial::sensor::LidarRevolution&& rev) {
+            ++scans;
+            points += rev.points.size();
+          },
+          nullptr);
       const double c2 = cpu_seconds();
       row.open_s = std::min(row.open_s, c1 - c0);
       row.lidar_s = std::min(row.lidar_s, c2 - c1);
@@ -109,8 +113,9 @@ int main(int argc, char** argv) {
   fmt::print("|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     const double total = r.open_s + r.lidar_s;
-    fmt::print("| {} | {:.1f} | {:.3f} | {:.3f} | {:.3f} | {:.0f} | {:.0f} | {} | {} |\n", r.format, r.mb, r.open_s,
-               r.lidar_s, total, r.mb / total, static_cast<double>(r.scans) / total, r.scans, r.points);
+    fmt::print("| {} | {:.1f} | {:.3f} | {:.3f} | {:.3f} | {:.0f} | {:.0f} | {} | {} |\n", r.format, r.mb,
+               r.open_s, r.lidar_s, total, r.mb / total, static_cast<double>(r.scans) / total, r.scans,
+               r.points);
   }
   return 0;
 }

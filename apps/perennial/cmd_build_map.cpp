@@ -70,10 +70,12 @@ void run_build_map(BuildMapArgs a) {
   const bool carmen = mp::is_carmen_log(input);
   const bool messages = perennial::sensor::recording::is_message_recording(input);
   if (!carmen && !messages && !std::filesystem::is_directory(input))
-    throw perennial::InputError(fmt::format(
-        "{}: neither a day folder, a ROS bag (.bag, .db3, .mcap, rosbag2 folder) nor a CARMEN log (.clf[.gz|.bz2])",
-        a.dataset));
-  if (!messages) perennial::cli::refuse_recording_options(a.recording, a.dataset, carmen ? "CARMEN log" : "day folder");
+    throw perennial::InputError(
+        fmt::format("{}: neither a day folder, a ROS bag (.bag, .db3, .mcap, rosbag2 folder) nor a CARMEN "
+                    "log (.clf[.gz|.bz2])",
+                    a.dataset));
+  if (!messages)
+    perennial::cli::refuse_recording_options(a.recording, a.dataset, carmen ? "CARMEN log" : "day folder");
   if (!carmen)
     for (const char* o : {"--beam-spacing"})
       if (a.cmd->count(o) > 0)
@@ -109,8 +111,8 @@ void run_build_map(BuildMapArgs a) {
   const mp::BuildMapReport r =
       carmen     ? mp::build_map_from_carmen(input, a.out, a.options)
       : messages ? mp::build_map_from_recording(
-                       perennial::sensor::recording::open_drive_recording(input, a.recording.resolved()), a.out,
-                       a.options)
+                       perennial::sensor::recording::open_drive_recording(input, a.recording.resolved()),
+                       a.out, a.options)
                  : mp::build_map_from_day(input, a.out, a.options);
   print_report(r, carmen);
   if (!a.trajectory_out.empty()) {

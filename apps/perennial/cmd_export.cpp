@@ -23,19 +23,23 @@ void run(const ExportArgs& a) {
   const auto t0 = std::chrono::steady_clock::now();
   const rec::DayExportReport r = rec::export_day_folder(a.dataset, a.out, o);
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  fmt::print("{}: {} LiDAR messages ({} packets), {} odometry, {} IMU, {} GNSS, {} truth; {:.1f} MB in {:.1f} s\n",
-             a.out, r.lidar_messages, r.packets, r.odometry, r.imu, r.gnss, r.truth, static_cast<double>(r.bytes) / 1e6, s);
+  fmt::print(
+      "{}: {} LiDAR messages ({} packets), {} odometry, {} IMU, {} GNSS, {} truth; {:.1f} MB in {:.1f} s\n",
+      a.out, r.lidar_messages, r.packets, r.odometry, r.imu, r.gnss, r.truth,
+      static_cast<double>(r.bytes) / 1e6, s);
 }
 
 const RegisterCommand kRegister([](CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
-  auto* cmd = app.add_subcommand("export", "Write a day folder as a ROS recording (.bag: ROS 1, .mcap: ROS 2)");
+  auto* cmd =
+      app.add_subcommand("export", "Write a day folder as a ROS recording (.bag: ROS 1, .mcap: ROS 2)");
   cmd->add_option("--dataset", args->dataset, "Day folder (dataset.yaml + recordings)")->required();
   cmd->add_option("--out", args->out, "Recording to write: FILE.bag (ROS 1) or FILE.mcap (ROS 2, CDR, zstd)")
       ->required();
-  cmd->add_option("--lidar", args->lidar,
-                  "packets: velodyne_msgs/VelodyneScan (raw, as recorded); points: sensor_msgs/PointCloud2 with ring "
-                  "and per-point time (about 10x larger)")
+  cmd->add_option(
+         "--lidar", args->lidar,
+         "packets: velodyne_msgs/VelodyneScan (raw, as recorded); points: sensor_msgs/PointCloud2 with ring "
+         "and per-point time (about 10x larger)")
       ->check(CLI::IsMember({"packets", "points"}))
       ->capture_default_str();
   cmd->callback([args] { run(*args); });

@@ -36,28 +36,34 @@ void run(const GroundTruthArgs& a) {
   filter::GpsFusionOptions o;
   o.rtk_only = !a.any_fix;
   o.lever_arm_car = {drive.gps_antenna_car_m.x, drive.gps_antenna_car_m.y};
-  if (s.gps.empty()) throw InputError(fmt::format("{}: no GNSS fix: nothing to fuse the odometry with", a.dataset));
+  if (s.gps.empty())
+    throw InputError(fmt::format("{}: no GNSS fix: nothing to fuse the odometry with", a.dataset));
   if (o.rtk_only && std::none_of(s.gps.begin(), s.gps.end(), [](const sensor::GpsFix& f) {
-        return f.quality == sensor::GpsFix::Quality::kRtkFixed || f.quality == sensor::GpsFix::Quality::kRtkFloat;
+        return f.quality == sensor::GpsFix::Quality::kRtkFixed ||
+               f.quality == sensor::GpsFix::Quality::kRtkFloat;
       }))
-    throw InputError(fmt::format(
-        "{}: none of the {} GNSS fixes is RTK (fixed or float): give --any-fix to fuse single/SBAS fixes by their "
-        "covariance",
-        a.dataset, s.gps.size()));
+    throw InputError(
+        fmt::format("{}: none of the {} GNSS fixes is RTK (fixed or float): give --any-fix to fuse "
+                    "single/SBAS fixes by their "
+                    "covariance",
+                    a.dataset, s.gps.size()));
   const filter::GpsFusionResult r =
       filter::fuse_gps_odometry(s.wheel_speeds, s.imu, s.gps, drive.georeference(), o);
   if (r.trajectory.empty()) throw InputError(fmt::format("{}: the filter gave no pose", a.dataset));
-  const std::string out = !a.out.empty() ? a.out
-                          : messages     ? (std::filesystem::path(a.dataset).replace_extension(".groundtruth.tum")).string()
-                                         : (std::filesystem::path(a.dataset) / "groundtruth.tum").string();
+  const std::string out =
+      !a.out.empty() ? a.out
+      : messages     ? (std::filesystem::path(a.dataset).replace_extension(".groundtruth.tum")).string()
+                     : (std::filesystem::path(a.dataset) / "groundtruth.tum").string();
   evaluation::write_tum_file(out, r.trajectory.poses());
   const auto& rep = r.report;
-  fmt::print("{} ({}): {} GPS fixes, {} used, {} rejected (quality), {} rejected (gate), {} dropouts\n", a.dataset,
-             drive.format, rep.fixes_total, rep.fixes_used, rep.fixes_rejected_quality, rep.fixes_rejected_gate,
-             rep.dropouts.size());
-  for (const auto& d : rep.dropouts) fmt::print("  GPS dropout {:.1f} s from t={:.3f}\n", d.duration(), d.start);
+  fmt::print("{} ({}): {} GPS fixes, {} used, {} rejected (quality), {} rejected (gate), {} dropouts\n",
+             a.dataset, drive.format, rep.fixes_total, rep.fixes_used, rep.fixes_rejected_quality,
+             rep.fixes_rejected_gate, rep.dropouts.size());
+  for (const auto& d : rep.dropouts)
+    fmt::print("  GPS dropout {:.1f} s from t={:.3f}\n", d.duration(), d.start);
   for (const auto& w : drive.warnings) fmt::print("warning: {}\n", w);
-  fmt::print("odometry scale {:.5f}, gyro bias {:.2e} rad/s (estimated)\n", r.final_speed_scale, r.final_gyro_bias);
+  fmt::print("odometry scale {:.5f}, gyro bias {:.2e} rad/s (estimated)\n", r.final_speed_scale,
+             r.final_gyro_bias);
 
   // The fused path against the fixes (the antennas) and against the odometry alone.
   const Georeference geo = drive.georeference();
@@ -76,10 +82,11 @@ void run(const GroundTruthArgs& a) {
   double length = 0.0;
   for (std::size_t i = 1; i < fp.size(); ++i)
     length += std::hypot(fp[i].pose.x - fp[i - 1].pose.x, fp[i].pose.y - fp[i - 1].pose.y);
-  const double fused_return = std::hypot(fp.back().pose.x - fp.front().pose.x, fp.back().pose.y - fp.front().pose.y);
+  const double fused_return =
+      std::hypot(fp.back().pose.x - fp.front().pose.x, fp.back().pose.y - fp.front().pose.y);
   const auto fix = evaluation::summarize(to_fix);
-  fmt::print("fused vs GNSS fixes ({}): mean {:.3f} m, rms {:.3f} m, max {:.3f} m\n", fix.count, fix.mean, fix.rms,
-             fix.max);
+  fmt::print("fused vs GNSS fixes ({}): mean {:.3f} m, rms {:.3f} m, max {:.3f} m\n", fix.count, fix.mean,
+             fix.rms, fix.max);
   // The odometry alone, rigidly aligned on the fused path (best rotation and translation, least squares):
   // what the fixes corrected, whatever the start heading. Its return to start needs no alignment.
   const filter::OdometryResult odo = filter::integrate_odometry(s.wheel_speeds, s.imu, o.odometry);
@@ -114,9 +121,11 @@ void run(const GroundTruthArgs& a) {
     const auto e = evaluation::summarize(d);
     const auto& oq = odo.poses;
     fmt::print("odometry alone vs fused (rigidly aligned): rms {:.3f} m, max {:.3f} m\n", e.rms, e.max);
-    fmt::print("path {:.1f} m over {:.1f} s; end to start: fused {:.3f} m, odometry alone {:.3f} m, GNSS fixes {:.3f} m\n",
-               length, fp.back().stamp - fp.front().stamp, fused_return,
-               std::hypot(oq.back().pose.x - oq.front().pose.x, oq.back().pose.y - oq.front().pose.y), fix_ends());
+    fmt::print(
+        "path {:.1f} m over {:.1f} s; end to start: fused {:.3f} m, odometry alone {:.3f} m, GNSS fixes "
+        "{:.3f} m\n",
+        length, fp.back().stamp - fp.front().stamp, fused_return,
+        std::hypot(oq.back().pose.x - oq.front().pose.x, oq.back().pose.y - oq.front().pose.y), fix_ends());
   }
   if (!s.true_pose.empty()) {
     std::vector<filter::TimedPose> truth;
@@ -135,11 +144,13 @@ void run(const GroundTruthArgs& a) {
 
 const RegisterCommand kRegister([](CLI::App& app) {
   auto args = std::make_shared<GroundTruthArgs>();
-  auto* cmd = app.add_subcommand("groundtruth", "Odometry + RTK-GPS Kalman filter of a drive (its ground truth)");
+  auto* cmd =
+      app.add_subcommand("groundtruth", "Odometry + RTK-GPS Kalman filter of a drive (its ground truth)");
   cmd->add_option("--dataset", args->dataset,
                   "Day folder (dataset.yaml), ROS 1 bag (.bag) or ROS 2 bag (.db3, .mcap, rosbag2 folder)")
       ->required();
-  cmd->add_option("--out", args->out, "TUM trajectory to write (default DAY/groundtruth.tum, BAG.groundtruth.tum)");
+  cmd->add_option("--out", args->out,
+                  "TUM trajectory to write (default DAY/groundtruth.tum, BAG.groundtruth.tum)");
   cmd->add_flag("--any-fix", args->any_fix,
                 "Fuse every fix that has a covariance (single, SBAS), not only RTK fixed/float ones");
   add_topic_options(cmd, args->recording);

@@ -23,9 +23,10 @@ void run(const InspectArgs& a) {
   namespace rec = sensor::recording;
   const std::filesystem::path path(a.path);
   if (!rec::is_message_recording(path))
-    throw InputError(fmt::format("{}: not a recording inspect reads (.bag, .db3, .mcap or a rosbag2 folder with "
-                                 "metadata.yaml)",
-                                 a.path));
+    throw InputError(
+        fmt::format("{}: not a recording inspect reads (.bag, .db3, .mcap or a rosbag2 folder with "
+                    "metadata.yaml)",
+                    a.path));
   const auto log = rec::open_message_log(path);
   const auto& topics = log->topics();
   double first = 0.0, last = 0.0;
@@ -57,8 +58,9 @@ void run(const InspectArgs& a) {
   for (const auto& t : topics) width = std::max(width, t.name.size());
   for (const auto& t : topics) {
     const double span = t.last_stamp - t.first_stamp;
-    const std::string rate = t.count > 1 && span > 0 ? fmt::format("{:8.2f} Hz", static_cast<double>(t.count - 1) / span)
-                                                     : fmt::format("{:>11}", "");
+    const std::string rate = t.count > 1 && span > 0
+                                 ? fmt::format("{:8.2f} Hz", static_cast<double>(t.count - 1) / span)
+                                 : fmt::format("{:>11}", "");
     fmt::print("  {:<{}}  {:>8} msgs  {}  {} ({})\n", t.name, width, t.count, rate, t.type,
                t.serialization == rec::Serialization::kCdr ? "cdr" : "ros1");
   }
@@ -82,8 +84,9 @@ void run(const InspectArgs& a) {
 
 const RegisterCommand kRegister([](CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
-  auto* cmd = app.add_subcommand("inspect", "What a recording holds (ROS 1 bag, rosbag2, MCAP): topics, counts, "
-                                            "rates, and the streams perennial would use");
+  auto* cmd = app.add_subcommand("inspect",
+                                 "What a recording holds (ROS 1 bag, rosbag2, MCAP): topics, counts, "
+                                 "rates, and the streams perennial would use");
   cmd->add_option("path", args->path, "A .bag, .db3, .mcap file or a rosbag2 folder")->required();
   add_topic_options(cmd, args->recording);
   cmd->callback([args] { run(*args); });

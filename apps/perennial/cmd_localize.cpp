@@ -8,8 +8,8 @@
 #include "perennial/core/error.hpp"
 #include "perennial/localization/carmen_inputs.hpp"
 #include "perennial/localization/drive.hpp"
-#include "perennial/mapping/build_map.hpp"
 #include "perennial/map/map_metadata.hpp"
+#include "perennial/mapping/build_map.hpp"
 #include "perennial/matching/map_matcher.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
 #include "progress.hpp"
@@ -89,7 +89,8 @@ void run_recording(LocalizeArgs& a) {
   print_summary(r.summary, in.truth.has_value());
   const auto& u = recording.streams_used;
   fmt::print("{}: lidar {}, odometry {}, imu {}, gnss {}{}\n", recording.format, u.lidar, u.odometry,
-             u.imu.empty() ? "-" : u.imu, u.gnss.empty() ? "-" : u.gnss, u.truth.empty() ? "" : ", truth " + u.truth);
+             u.imu.empty() ? "-" : u.imu, u.gnss.empty() ? "-" : u.gnss,
+             u.truth.empty() ? "" : ", truth " + u.truth);
   fmt::print("wrote {}/trajectory.tum, errors.csv, summary.yaml\n", a.out);
 }
 
@@ -160,7 +161,8 @@ void run_carmen(LocalizeArgs& a) {
 /// Options that act on CARMEN logs only are refused on the others.
 void refuse_carmen_options(const LocalizeArgs& a) {
   for (const char* o : {"--reference", "--beam-spacing"})
-    if (a.cmd->count(o) > 0) throw OptionsError(fmt::format("{}: {} applies to CARMEN logs only", a.dataset, o));
+    if (a.cmd->count(o) > 0)
+      throw OptionsError(fmt::format("{}: {} applies to CARMEN logs only", a.dataset, o));
 }
 
 /// Options of one matcher given with the other one chosen: refused, naming both.
@@ -182,7 +184,8 @@ void refuse_other_matcher_options(const LocalizeArgs& a) {
 
 void run(LocalizeArgs& a) {
   if (a.cmd->count("--wait") > 0 && a.update == "none" && a.cmd->count("--update") > 0)
-    throw OptionsError("--wait: a run with --update none never writes the map, so it never waits for a writer");
+    throw OptionsError(
+        "--wait: a run with --update none never writes the map, so it never waits for a writer");
   a.options.localizer.update = localization::parse_update_mode(a.update);
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
   // Eq. 1 (the paper's) on day folders and bags, the likelihood field on CARMEN logs (README), unless
@@ -204,10 +207,10 @@ void run(LocalizeArgs& a) {
   }
   refuse_recording_options(a.recording, a.dataset, "day folder");
   if (!std::filesystem::is_directory(a.dataset))
-    throw InputError(
-        fmt::format("{}: neither a day folder, a ROS bag (.bag, .db3, .mcap, rosbag2 folder) nor a CARMEN log "
-                    "(.clf/.log[.gz|.bz2])",
-                    a.dataset));
+    throw InputError(fmt::format(
+        "{}: neither a day folder, a ROS bag (.bag, .db3, .mcap, rosbag2 folder) nor a CARMEN log "
+        "(.clf/.log[.gz|.bz2])",
+        a.dataset));
   run_day(a);
 }
 
@@ -267,8 +270,9 @@ const RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of the random poses")->capture_default_str();
-  cmd->add_flag("--wait", o.cache.wait_for_lock,
-                "Another process is updating the map: wait for it (default: fail at once); only with --update");
+  cmd->add_flag(
+      "--wait", o.cache.wait_for_lock,
+      "Another process is updating the map: wait for it (default: fail at once); only with --update");
   add_topic_options(cmd, args->recording);
   add_calibration_options(cmd, args->recording);
   cmd->callback([args] { run(*args); });

@@ -33,7 +33,8 @@ void run_info(const MapArgs& a) {
   const GeoPoint& o = store.metadata().georeference.origin();
   const auto utm = store.metadata().georeference.origin_utm();
   fmt::print("map          {}\n", a.dir);
-  fmt::print("generation   {}{}\n", store.generation(), store.generation() == 0 ? " (no generations yet)" : "");
+  fmt::print("generation   {}{}\n", store.generation(),
+             store.generation() == 0 ? " (no generations yet)" : "");
   fmt::print("origin       lat {:.8f} lon {:.8f} alt {:.2f} m (UTM {}{} E {:.2f} N {:.2f})\n", o.latitude_deg,
              o.longitude_deg, o.altitude_m, utm.zone, utm.northern ? 'N' : 'S', utm.easting, utm.northing);
   fmt::print("tiles        {} occupancy, {} mask ({} m, {} m cells, {}x{} cells each)\n", s.tiles,
@@ -68,8 +69,10 @@ void run_export(const MapArgs& a) {
     rect = *s.extent;
     const double cells = static_cast<double>(rect.width()) * static_cast<double>(rect.height());
     if (cells > map::kMaxExportCells)
-      throw OptionsError(fmt::format("{}: the map spans {} x {} cells ({:.3g} cells); at most {:.0f} million: give "
-                                     "--region", a.dir, rect.width(), rect.height(), cells, map::kMaxExportCells / 1e6));
+      throw OptionsError(
+          fmt::format("{}: the map spans {} x {} cells ({:.3g} cells); at most {:.0f} million: give "
+                      "--region",
+                      a.dir, rect.width(), rect.height(), cells, map::kMaxExportCells / 1e6));
   }
   const io::RgbImage img = map::render_mosaic(store, rect, {a.mask, a.downsample});
   io::write_rgb_png(a.png, img);
@@ -103,7 +106,8 @@ void run_rollback(const MapArgs& a) {
       a.generation >= 0 ? std::optional<std::int64_t>(a.generation) : std::nullopt;
   const std::int64_t g = map::rollback_map(a.dir, target, a.wait);
   const map::Generation made = map::read_generation(a.dir, g);
-  fmt::print("HEAD is now generation {} (the tiles of generation {}); nothing was deleted\n", g, made.info.parent);
+  fmt::print("HEAD is now generation {} (the tiles of generation {}); nothing was deleted\n", g,
+             made.info.parent);
 }
 
 void run_prune(const MapArgs& a) {
@@ -132,7 +136,9 @@ const RegisterCommand kRegister([](CLI::App& app) {
   log->callback([args] { run_log(*args); });
   auto* co = map_cmd->add_subcommand("checkout", "Write one generation of the map as a plain map folder");
   co->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
-  co->add_option("N", args->generation, "Generation (see map log)")->required()->check(CLI::NonNegativeNumber);
+  co->add_option("N", args->generation, "Generation (see map log)")
+      ->required()
+      ->check(CLI::NonNegativeNumber);
   co->add_option("--out", args->out, "New map folder (must not exist or be empty)")->required();
   co->callback([args] { run_checkout(*args); });
   auto* rb = map_cmd->add_subcommand("rollback", "Make HEAD a new generation holding an older one's tiles");
@@ -143,7 +149,9 @@ const RegisterCommand kRegister([](CLI::App& app) {
   rb->callback([args] { run_rollback(*args); });
   auto* pr = map_cmd->add_subcommand("prune", "Remove old generations and the files only they use");
   pr->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
-  pr->add_option("--keep", args->keep, "Generations to keep (HEAD included)")->required()->check(CLI::Range(1, 1000000));
+  pr->add_option("--keep", args->keep, "Generations to keep (HEAD included)")
+      ->required()
+      ->check(CLI::Range(1, 1000000));
   pr->add_flag("--wait", args->wait, "Wait for another writer of the map instead of failing");
   pr->callback([args] { run_prune(*args); });
 });

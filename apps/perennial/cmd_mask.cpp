@@ -7,13 +7,13 @@
 #include <set>
 
 #include "command_registry.hpp"
-#include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/tum.hpp"
 #include "perennial/localization/day_inputs.hpp"
 #include "perennial/map/fixed_mask.hpp"
 #include "perennial/map/mask_evaluation.hpp"
 #include "perennial/map/stationarity.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/simulation/truth.hpp"
 #include "perennial/simulation/world_io.hpp"
 
@@ -54,7 +54,8 @@ void run_learn(const LearnArgs& a) {
   for (std::size_t j = 0; j < a.days.size(); ++j) {
     // A bag's fixes are placed in the map's frame (its georeference); a day folder has its own.
     sensor::recording::RecordingOptions ro;
-    if (sensor::recording::is_message_recording(a.days[j])) ro.origin = store.metadata().georeference.origin();
+    if (sensor::recording::is_message_recording(a.days[j]))
+      ro.origin = store.metadata().georeference.origin();
     const localization::DayInputs in =
         localization::load_drive_inputs(sensor::recording::open_drive_recording(a.days[j], ro), decode);
     if (in.scans.empty()) throw InputError(fmt::format("{}: no LiDAR revolution", a.days[j]));

@@ -69,8 +69,9 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
   cmd->add_option("--route-length", args->route_length_m,
                   "Drive only the first N metres of the route (0 = all)");
   cmd->add_flag("--no-lidar", args->no_lidar, "Skip the VLP-16 (empty lidar.pcap), proprioceptive data only");
-  cmd->add_option("--recordings", args->recordings,
-                  "Also write each day as a ROS recording: bag (ROS 1), mcap (ROS 2), or both (`perennial export`)")
+  cmd->add_option(
+         "--recordings", args->recordings,
+         "Also write each day as a ROS recording: bag (ROS 1), mcap (ROS 2), or both (`perennial export`)")
       ->check(CLI::IsMember({"bag", "mcap"}))
       ->delimiter(',');
   cmd->callback([args] { run_simulate(*args); });

@@ -6,8 +6,8 @@
 #include <iostream>
 
 #include "command_registry.hpp"
-#include "perennial/map/map_lock.hpp"
 #include "perennial/core/error.hpp"
+#include "perennial/map/map_lock.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"perennial: long-term map-based LiDAR localization in changing environments"};

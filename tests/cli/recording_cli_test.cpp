@@ -36,12 +36,14 @@ class SimulatedDayAsBags : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     // No current test here (fresh_temp_dir names the folder after it): a folder of the suite's own.
-    root_ = new fs::path(fs::temp_directory_path() / ("perennial_bags_" + std::to_string(std::random_device{}())));
+    root_ = new fs::path(fs::temp_directory_path() /
+                         ("perennial_bags_" + std::to_string(std::random_device{}())));
     fs::remove_all(*root_);
     fs::create_directories(*root_);
     simulate_with_truth_map((*root_), 2, 150, true);
     for (const char* ext : {"bag", "mcap"}) {
-      const auto r = run_cli("export --dataset " + day2().string() + " --out " + ((*root_) / ("day2." + std::string(ext))).string());
+      const auto r = run_cli("export --dataset " + day2().string() + " --out " +
+                             ((*root_) / ("day2." + std::string(ext))).string());
       ASSERT_EQ(r.exit_code, 0) << r.output;
     }
     // Any spinning LiDAR: the decoded returns as PointCloud2 (x y z intensity ring time), not packets.
@@ -61,8 +63,8 @@ class SimulatedDayAsBags : public ::testing::Test {
     const fs::path map = path("map_" + name);
     fs::remove_all(map);
     fs::copy(path("map"), map, fs::copy_options::recursive);
-    return run_cli("localize --map " + map.string() + " --dataset " + input.string() + " --update masked --out " +
-                   path("run_" + name).string() + " " + extra);
+    return run_cli("localize --map " + map.string() + " --dataset " + input.string() +
+                   " --update masked --out " + path("run_" + name).string() + " " + extra);
   }
   static fs::path* root_;
 };
@@ -71,7 +73,9 @@ fs::path* SimulatedDayAsBags::root_ = nullptr;
 TEST_F(SimulatedDayAsBags, LocalizeAndBuildMapGiveTheDayFoldersResults) {
   for (const char* name : {"folder", "bag", "mcap", "points"}) {
     const std::string n = name;
-    const fs::path input = n == "folder" ? day2() : n == "points" ? path("day2_points.mcap") : path("day2." + n);
+    const fs::path input = n == "folder"   ? day2()
+                           : n == "points" ? path("day2_points.mcap")
+                                           : path("day2." + n);
     const auto r = localize(input, name);
     ASSERT_EQ(r.exit_code, 0) << r.output;
     EXPECT_NE(r.output.find("truth: simulator"), std::string::npos) << r.output;
@@ -88,8 +92,8 @@ TEST_F(SimulatedDayAsBags, LocalizeAndBuildMapGiveTheDayFoldersResults) {
   // inspect lists the topics and the streams perennial uses.
   const auto r = run_cli("inspect " + path("day2.mcap").string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  for (const char* s : {"MCAP", "/velodyne_packets", "velodyne_msgs/VelodyneScan", "/odom", "/imu/data", "/gps/fix",
-                        "/ground_truth", "/tf_static", "/local_origin", "perennial would use"})
+  for (const char* s : {"MCAP", "/velodyne_packets", "velodyne_msgs/VelodyneScan", "/odom", "/imu/data",
+                        "/gps/fix", "/ground_truth", "/tf_static", "/local_origin", "perennial would use"})
     EXPECT_NE(r.output.find(s), std::string::npos) << s << "\n" << r.output;
 
   // Options that do not apply to an input are refused.
@@ -112,8 +116,9 @@ TEST_F(SimulatedDayAsBags, LocalizeAndBuildMapGiveTheDayFoldersResults) {
   if (std::getenv("PERENNIAL_SANITIZED")) return;  // two matched map builds (~15 s in release)
   for (const char* name : {"folder", "bag"}) {
     const fs::path input = std::string(name) == "folder" ? day2() : path("day2.bag");
-    const auto b = run_cli("build-map --dataset " + input.string() + " --out " + path(std::string("built_") + name).string() +
-                           " --trajectory-out " + path(std::string("built_") + name + ".tum").string());
+    const auto b = run_cli("build-map --dataset " + input.string() + " --out " +
+                           path(std::string("built_") + name).string() + " --trajectory-out " +
+                           path(std::string("built_") + name + ".tum").string());
     ASSERT_EQ(b.exit_code, 0) << b.output;
     EXPECT_NE(b.output.find("frame pose error vs truth"), std::string::npos) << b.output;
   }
@@ -157,8 +162,9 @@ TEST(RecordingInputs, UnknownOrCorruptFilesAreOneLineErrors) {
 TEST(RecordingInputs, InspectsTheRealRosbag2Containers) {
   const fs::path dir = kData / "rosbag2";
   if (!fs::exists(dir / "containers" / "talker.mcap")) GTEST_SKIP() << "real rosbag2 files missing";
-  for (const fs::path& f : {dir / "containers" / "talker.mcap", dir / "containers" / "topics_and_services.db3",
-                           dir / "containers" / "topics_and_services.mcap", dir / "nebula_vlp16"}) {
+  for (const fs::path& f :
+       {dir / "containers" / "talker.mcap", dir / "containers" / "topics_and_services.db3",
+        dir / "containers" / "topics_and_services.mcap", dir / "nebula_vlp16"}) {
     const auto r = run_cli("inspect " + f.string());
     EXPECT_EQ(r.exit_code, 0) << f << "\n" << r.output;
     EXPECT_NE(r.output.find("topics:"), std::string::npos) << r.output;

@@ -123,7 +123,8 @@ TEST(OdometryIntegrator, ReadingsNoCarMakesAreErrorsNamingStreamAndTime) {
     integrator.add(WheelSpeeds{10.02, 1, 1, 1e6, 1});
     FAIL() << "expected InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("wheel speeds: 1e+06 m/s at t=10.02"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("wheel speeds: 1e+06 m/s at t=10.02"), std::string::npos)
+        << e.what();
   }
   try {
     integrator.add(ImuSample{10.0, 0, 0, -45.0});

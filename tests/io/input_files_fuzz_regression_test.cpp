@@ -98,11 +98,11 @@ TEST(InputFilesFuzzRegression, PngClaimingHugeDimensionsIsRefusedBeforeAllocatio
   Scratch s;
   const auto file = s.dir / "huge.png";
   const std::vector<unsigned char> bytes = huge_png();
-  std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                              static_cast<std::streamsize>(bytes.size()));
+  std::ofstream(file, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   const std::string m = input_error([&] { io::read_gray_png(file); });
   EXPECT_TRUE(contains(m, file.string() + ": PNG of 65535 x 65535 pixels")) << m;
-  EXPECT_TRUE(contains(input_error([&] { io::decode_gray_png(bytes, "mem"); }), "mem: PNG of 65535")) ;
+  EXPECT_TRUE(contains(input_error([&] { io::decode_gray_png(bytes, "mem"); }), "mem: PNG of 65535"));
   // A caller expecting tiles passes their size.
   io::GrayImage tile;
   tile.width = tile.height = 301;
@@ -162,7 +162,8 @@ TEST(InputFilesFuzzRegression, HugeGeoJsonRadiusWidthAndGrowAreRefused) {
   EXPECT_THROW(map::rasterize_mask(store, disc, o), OptionsError);
   const std::vector<map::MaskShape> wide = {
       {map::MaskShape::Kind::kPolygon, {{{0.0, 0.0}, {20000.0, 0.0}, {20000.0, 20000.0}}}, 0.0}};
-  EXPECT_TRUE(contains(input_error([&] { map::rasterize_mask(store, wide); }), "mask shape 1: 20000 m x 20000 m"));
+  EXPECT_TRUE(
+      contains(input_error([&] { map::rasterize_mask(store, wide); }), "mask shape 1: 20000 m x 20000 m"));
   EXPECT_EQ(map::rasterize_mask(store, disc).tiles, 1u);
 }
 

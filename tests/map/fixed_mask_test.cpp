@@ -1,8 +1,7 @@
 #include "perennial/map/fixed_mask.hpp"
 
-#include <gtest/gtest.h>
-
 #include <fmt/format.h>
+#include <gtest/gtest.h>
 
 #include <fstream>
 
@@ -24,10 +23,11 @@ std::filesystem::path write_geojson(const std::filesystem::path& dir, const Geor
   std::ofstream(file) << "{\"type\": \"FeatureCollection\", \"features\": [\n"
                       << "{\"type\": \"Feature\", \"properties\": {\"kind\": \"building\"}, \"geometry\": "
                       << "{\"type\": \"Polygon\", \"coordinates\": [[" << lonlat(g, 1.0, 1.0) << ", "
-                      << lonlat(g, 3.0, 1.0) << ", " << lonlat(g, 3.0, 3.0) << ", " << lonlat(g, 1.0, 3.0) << ", "
-                      << lonlat(g, 1.0, 1.0) << "]]}},\n"
+                      << lonlat(g, 3.0, 1.0) << ", " << lonlat(g, 3.0, 3.0) << ", " << lonlat(g, 1.0, 3.0)
+                      << ", " << lonlat(g, 1.0, 1.0) << "]]}},\n"
                       << "{\"type\": \"Feature\", \"properties\": {\"kind\": \"trunk\", \"radius_m\": 0.25}, "
-                      << "\"geometry\": {\"type\": \"Point\", \"coordinates\": " << lonlat(g, -5.0, -5.0) << "}},\n"
+                      << "\"geometry\": {\"type\": \"Point\", \"coordinates\": " << lonlat(g, -5.0, -5.0)
+                      << "}},\n"
                       << "{\"type\": \"Feature\", \"properties\": {\"width_m\": 0.2}, \"geometry\": "
                       << "{\"type\": \"LineString\", \"coordinates\": [" << lonlat(g, -10.0, 10.05) << ", "
                       << lonlat(g, -8.0, 10.05) << "]}}\n]}\n";
@@ -76,7 +76,8 @@ TEST(FixedMask, CliWritesMaskTiles) {
   testing::TempDir dir("mask_cli");
   const TileStore store = TileStore::create(dir.path / "map", MapMetadata{});
   const auto file = write_geojson(dir.path, store.metadata().georeference);
-  const auto r = perennial::testing::run_cli("mask from-geojson " + (dir.path / "map").string() + " " + file.string());
+  const auto r =
+      perennial::testing::run_cli("mask from-geojson " + (dir.path / "map").string() + " " + file.string());
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("3 shapes"), std::string::npos) << r.output;
   EXPECT_TRUE(std::filesystem::exists(store.mask_path({0, 0})));

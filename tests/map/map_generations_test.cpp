@@ -146,7 +146,8 @@ TEST(MapGenerations, ADriveFailingLateCommitsNothing) {
   try {
     TileCache cache(store, TileCacheOptions{0, 1, true});
     for (int i = 0; i < 2; ++i) {
-      std::fill(cache.require({i, 0}).occupancy.begin(), cache.require({i, 0}).occupancy.end(), std::uint8_t{80});
+      std::fill(cache.require({i, 0}).occupancy.begin(), cache.require({i, 0}).occupancy.end(),
+                std::uint8_t{80});
       cache.mark_dirty({i, 0});
       cache.end_scan();
       cache.end_scan();  // evicted: written back (staged)
@@ -187,7 +188,8 @@ TEST(MapGenerations, ACommitKilledAtAnyPointLeavesTheOldOrTheNewGeneration) {
       }
       ::_exit(0);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(0, 2 * commit_us + 2000)(rng)));
+    std::this_thread::sleep_for(
+        std::chrono::microseconds(std::uniform_int_distribution<int>(0, 2 * commit_us + 2000)(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
@@ -235,7 +237,7 @@ TEST(MapGenerations, PruneKeepsEveryFileAKeptGenerationUses) {
   testing::TempDir dir("prune");
   TileStore store = TileStore::create(dir.path, small_map());
   Tile t = Tile::unknown({5, 0}, kSide);
-  store.save(t);      // generation 0 has tile_5_0.png, which every later generation shares
+  store.save(t);        // generation 0 has tile_5_0.png, which every later generation shares
   drive(store, 3, 10);  // 1
   drive(store, 1, 20);  // 2: tile 0 only
   drive(store, 1, 30);  // 3: tile 0 only
@@ -286,7 +288,8 @@ TEST(MapGenerations, ASecondWriterIsRefusedAndReadersAreNotBlocked) {
     try {
       TileStore s = TileStore::open(dir.path);
       TileCache cache(s, {});
-      std::fill(cache.require({0, 0}).occupancy.begin(), cache.require({0, 0}).occupancy.end(), std::uint8_t{77});
+      std::fill(cache.require({0, 0}).occupancy.begin(), cache.require({0, 0}).occupancy.end(),
+                std::uint8_t{77});
       cache.mark_dirty({0, 0});
       char c = 'r';
       if (::write(to_parent[1], &c, 1) != 1) rc = 4;

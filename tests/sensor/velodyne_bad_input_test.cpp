@@ -30,7 +30,8 @@ Vlp16Payload spin_packet(int k) {
     seq[s].azimuth_deg = std::fmod(0.199 * (24 * k + s), 360.0);
     seq[s].range_m.fill(5.0f);
   }
-  const auto us = static_cast<std::uint32_t>(std::llround(std::fmod(kT0 + k * 24 * vlp16::kSequencePeriod_s, 3600.0) * 1e6));
+  const auto us = static_cast<std::uint32_t>(
+      std::llround(std::fmod(kT0 + k * 24 * vlp16::kSequencePeriod_s, 3600.0) * 1e6));
   return encode_vlp16_packet(seq, us);
 }
 double spin_time(int k) { return kT0 + k * 24 * vlp16::kSequencePeriod_s; }
@@ -60,7 +61,7 @@ TEST(VelodyneBadInput, CutInsideTheLastRecordKeepsTheCompleteRecords) {
     UdpPcapWriter w(file);
     for (int k = 0; k < 3; ++k) w.write(spin_time(k), spin_packet(k));
   }
-  const std::uintmax_t record = (std::filesystem::file_size(file) - 24) / 3;  // bytes per record
+  const std::uintmax_t record = (std::filesystem::file_size(file) - 24) / 3;   // bytes per record
   std::filesystem::resize_file(file, std::filesystem::file_size(file) - 500);  // cut inside record 3
   EXPECT_EQ(read_error(file), "");
   Vlp16PcapReader reader(file);
@@ -100,7 +101,8 @@ TEST(VelodyneBadInput, OneCorruptRecordTimeSkipsOnlyThatPacket) {
   const auto file = temp_path("future.pcap");
   {
     UdpPcapWriter w(file);
-    for (int k = 0; k < 200; ++k) w.write(k == 50 ? spin_time(k) + 86400.0 * 365 : spin_time(k), spin_packet(k));
+    for (int k = 0; k < 200; ++k)
+      w.write(k == 50 ? spin_time(k) + 86400.0 * 365 : spin_time(k), spin_packet(k));
   }
   Vlp16PcapStats stats;
   const auto revs = read_vlp16_pcap(file, {}, &stats);
@@ -180,7 +182,8 @@ TEST(VelodyneBadInput, TimeGoingBackwardsIsSkippedOrRejectedWhenStrict) {
   EXPECT_EQ(stats.time_backwards, 1u);
   EXPECT_EQ(stats.data_packets, 4u);
   ASSERT_EQ(revs.size(), 1u);
-  for (std::size_t i = 1; i < revs[0].points.size(); ++i) ASSERT_GE(revs[0].points[i].time, revs[0].points[i - 1].time);
+  for (std::size_t i = 1; i < revs[0].points.size(); ++i)
+    ASSERT_GE(revs[0].points[i].time, revs[0].points[i - 1].time);
   Vlp16PcapOptions strict;
   strict.strict = true;
   const std::string msg = read_error(file, strict);

@@ -16,32 +16,33 @@ namespace {
 
 // A small valid world; the line numbers are those of the file.
 const char* const kBase =
-    "format: perennial-world\n"                                                              // 1
-    "version: 1\n"                                                                           // 2
-    "origin: {latitude_deg: 47.2, longitude_deg: -1.5, altitude_m: 40}\n"                    // 3
-    "route:\n"                                                                               // 4
-    "  waypoints: [[0, 0], [60, 0], [60, 30]]\n"                                             // 5
-    "  stops: [{s_m: 30, duration_s: 2}]\n"                                                  // 6
-    "parking_rows:\n"                                                                        // 7
-    "  - {area: A, first_center: [5, 4], direction_deg: 0, count: 4, yaw_deg: 90}\n"         // 8
-    "parking_spaces:\n"                                                                      // 9
-    "  - {id: B-001, area: B, center: [20, -4], yaw_deg: -90}\n"                             // 10
-    "structures:\n"                                                                          // 11
-    "  - id: b1\n"                                                                           // 12
-    "    kind: building\n"                                                                   // 13
-    "    shapes: [{type: box, center: [30, 20], length_m: 10, width_m: 5, z_max_m: 6}]\n"   // 14
-    "  - kind: tree_trunk\n"                                                                 // 15
-    "    shapes:\n"                                                                          // 16
-    "      - {type: cylinder, center: [12, 8], radius_m: 0.2, z_max_m: 3}\n"                 // 17
-    "      - {type: ellipsoid, center: [12, 6], radius_m: 3, z_min_m: 2.6, z_max_m: 6}\n"   // 18
-    "moving_paths:\n"                                                                        // 19
-    "  - {id: walk-1, kind: pedestrian, points: [[0, 12], [50, 12]]}\n";                     // 20
+    "format: perennial-world\n"                                                            // 1
+    "version: 1\n"                                                                         // 2
+    "origin: {latitude_deg: 47.2, longitude_deg: -1.5, altitude_m: 40}\n"                  // 3
+    "route:\n"                                                                             // 4
+    "  waypoints: [[0, 0], [60, 0], [60, 30]]\n"                                           // 5
+    "  stops: [{s_m: 30, duration_s: 2}]\n"                                                // 6
+    "parking_rows:\n"                                                                      // 7
+    "  - {area: A, first_center: [5, 4], direction_deg: 0, count: 4, yaw_deg: 90}\n"       // 8
+    "parking_spaces:\n"                                                                    // 9
+    "  - {id: B-001, area: B, center: [20, -4], yaw_deg: -90}\n"                           // 10
+    "structures:\n"                                                                        // 11
+    "  - id: b1\n"                                                                         // 12
+    "    kind: building\n"                                                                 // 13
+    "    shapes: [{type: box, center: [30, 20], length_m: 10, width_m: 5, z_max_m: 6}]\n"  // 14
+    "  - kind: tree_trunk\n"                                                               // 15
+    "    shapes:\n"                                                                        // 16
+    "      - {type: cylinder, center: [12, 8], radius_m: 0.2, z_max_m: 3}\n"               // 17
+    "      - {type: ellipsoid, center: [12, 6], radius_m: 3, z_min_m: 2.6, z_max_m: 6}\n"  // 18
+    "moving_paths:\n"                                                                      // 19
+    "  - {id: walk-1, kind: pedestrian, points: [[0, 12], [50, 12]]}\n";                   // 20
 
 class WorldChecks : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("perennial_world_checks_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("perennial_world_checks_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -96,20 +97,24 @@ TEST_F(WorldChecks, UnknownRouteKey) {
 }
 
 TEST_F(WorldChecks, UnknownParkingRowKey) {
-  expect_error(edit(8, "  - {area: A, first_center: [5, 4], direction_deg: 0, count: 4, yaw_deg: 90, pich_m: 3}"), 8,
-               "unknown key 'pich_m' in a parking row");
+  expect_error(
+      edit(8, "  - {area: A, first_center: [5, 4], direction_deg: 0, count: 4, yaw_deg: 90, pich_m: 3}"), 8,
+      "unknown key 'pich_m' in a parking row");
 }
 
 TEST_F(WorldChecks, UnknownKeysInEveryOtherMap) {
   expect_error(edit(3, "origin: {latitude_deg: 47.2, longitude_deg: -1.5, altitude_m: 40, alt: 3}"), 3,
                "unknown key 'alt' in origin");
   expect_error(edit(6, "  stops: [{s_m: 30, duration: 2}]"), 6, "unknown key 'duration' in a route stop");
-  expect_error(edit(10, "  - {id: B-001, area: B, center: [20, -4], yaw: -90}"), 10, "unknown key 'yaw' in a parking space");
+  expect_error(edit(10, "  - {id: B-001, area: B, center: [20, -4], yaw: -90}"), 10,
+               "unknown key 'yaw' in a parking space");
   expect_error(edit(13, "    kind: building\n    colour: red"), 14, "unknown key 'colour' in a structure");
-  expect_error(edit(17, "      - {type: cylinder, center: [12, 8], radius_m: 0.2, z_max_m: 3, yaw_deg: 4}"), 17,
-               "unknown key 'yaw_deg' in a cylinder shape");
-  expect_error(edit(14, "    shapes: [{type: box, center: [30, 20], length_m: 10, width_m: 5, z_max_m: 6, radius_m: 1}]"),
-               14, "unknown key 'radius_m' in a box shape");
+  expect_error(edit(17, "      - {type: cylinder, center: [12, 8], radius_m: 0.2, z_max_m: 3, yaw_deg: 4}"),
+               17, "unknown key 'yaw_deg' in a cylinder shape");
+  expect_error(
+      edit(14,
+           "    shapes: [{type: box, center: [30, 20], length_m: 10, width_m: 5, z_max_m: 6, radius_m: 1}]"),
+      14, "unknown key 'radius_m' in a box shape");
   expect_error(edit(20, "  - {id: walk-1, kind: pedestrian, points: [[0, 12], [50, 12]], speed_mps: 1}"), 20,
                "unknown key 'speed_mps' in a moving path");
 }
@@ -136,7 +141,8 @@ TEST_F(WorldChecks, IdsUsedTwice) {
   expect_error(edit(10, "  - {id: A-002, area: B, center: [20, -4], yaw_deg: -90}"), 10,
                "id 'A-002' is used twice: this parking space and the parking space at line 8");
   // A structure with a space's id.
-  expect_error(edit(12, "  - id: B-001"), 12, "id 'B-001' is used twice: this structure and the parking space at line 10");
+  expect_error(edit(12, "  - id: B-001"), 12,
+               "id 'B-001' is used twice: this structure and the parking space at line 10");
   // A moving path with a structure's id.
   expect_error(edit(20, "  - {id: b1, kind: pedestrian, points: [[0, 12], [50, 12]]}"), 20,
                "id 'b1' is used twice: this moving path and the structure at line 12");
@@ -144,8 +150,8 @@ TEST_F(WorldChecks, IdsUsedTwice) {
 
 TEST_F(WorldChecks, BuildingOnTheRoute) {
   // The route runs along y = 0 then x = 60: a building whose edge is 0.5 m from the line.
-  expect_error(edit(14, "    shapes: [{type: box, center: [30, 3], length_m: 10, width_m: 5, z_max_m: 6}]"), 12,
-               "structure 'b1' (building, box shape 1, from z = 0 m) is on the route");
+  expect_error(edit(14, "    shapes: [{type: box, center: [30, 3], length_m: 10, width_m: 5, z_max_m: 6}]"),
+               12, "structure 'b1' (building, box shape 1, from z = 0 m) is on the route");
   // A post (cylinder) on the second leg, still the structure's line.
   expect_error(edit(17, "      - {type: cylinder, center: [61, 20], radius_m: 0.2, z_max_m: 3}"), 15,
                "structure 'tree_trunk-002' (tree_trunk, cylinder shape 1, from z = 0 m) is on the route");
@@ -153,14 +159,16 @@ TEST_F(WorldChecks, BuildingOnTheRoute) {
 
 TEST_F(WorldChecks, HighShapesMayOverhangTheRoute) {
   // A canopy from 2.6 m over the road is fine; the same from 1.5 m is not.
-  EXPECT_NO_THROW((void)read(edit(18, "      - {type: ellipsoid, center: [30, 1], radius_m: 3, z_min_m: 2.6, z_max_m: 6}")));
-  expect_error(edit(18, "      - {type: ellipsoid, center: [30, 1], radius_m: 3, z_min_m: 1.5, z_max_m: 6}"), 15,
-               "ellipsoid shape 2, from z = 1.5 m) is on the route");
+  EXPECT_NO_THROW((void)read(
+      edit(18, "      - {type: ellipsoid, center: [30, 1], radius_m: 3, z_min_m: 2.6, z_max_m: 6}")));
+  expect_error(edit(18, "      - {type: ellipsoid, center: [30, 1], radius_m: 3, z_min_m: 1.5, z_max_m: 6}"),
+               15, "ellipsoid shape 2, from z = 1.5 m) is on the route");
 }
 
 TEST_F(WorldChecks, StructureOverAParkingSpace) {
-  expect_error(edit(14, "    shapes: [{type: box, center: [20, -7], length_m: 4, width_m: 2, z_max_m: 6}]"), 12,
-               "structure 'b1' (building, box shape 1, from z = 0 m) is over parking space 'B-001' (line 10)");
+  expect_error(
+      edit(14, "    shapes: [{type: box, center: [20, -7], length_m: 4, width_m: 2, z_max_m: 6}]"), 12,
+      "structure 'b1' (building, box shape 1, from z = 0 m) is over parking space 'B-001' (line 10)");
   // A trunk inside a space of the row: the row's line is the space's.
   expect_error(edit(17, "      - {type: cylinder, center: [6, 5], radius_m: 0.2, z_max_m: 3}"), 15,
                "is over parking space 'A-001' (line 8)");
@@ -188,8 +196,10 @@ TEST_F(WorldChecks, OverlappingSpacesGiveTheLine) {
 }
 
 TEST_F(WorldChecks, BadRouteGivesTheLine) {
-  expect_error(edit(5, "  waypoints:\n    - [0, 0]\n    - [0, 0]\n    - [60, 30]"), 7, "route waypoints 1 and 2 coincide");
-  expect_error(edit(5, "  waypoints: [[0, 0], [60, 0], [0, 0]]"), 5, "the route turns back on itself at waypoint 2");
+  expect_error(edit(5, "  waypoints:\n    - [0, 0]\n    - [0, 0]\n    - [60, 30]"), 7,
+               "route waypoints 1 and 2 coincide");
+  expect_error(edit(5, "  waypoints: [[0, 0], [60, 0], [0, 0]]"), 5,
+               "the route turns back on itself at waypoint 2");
 }
 
 TEST_F(WorldChecks, ListsMustBeLists) {

@@ -8,8 +8,8 @@
 #include <optional>
 
 #include "perennial/core/error.hpp"
-#include "perennial/io/regular_file.hpp"
 #include "perennial/evaluation/text_rows.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::evaluation {
 

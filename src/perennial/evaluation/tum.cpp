@@ -7,8 +7,8 @@
 #include <ostream>
 
 #include "perennial/core/error.hpp"
-#include "perennial/io/regular_file.hpp"
 #include "perennial/evaluation/text_rows.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::evaluation {
 

@@ -40,8 +40,8 @@ void OdometryIntegrator::add(const sensor::ImuSample& s) {
   if (!std::isfinite(s.stamp) || !std::isfinite(s.gyro_z))
     throw InputError(fmt::format("IMU: non-finite sample at t={:.6f} s", s.stamp));
   if (std::abs(s.gyro_z) > options_.max_yaw_rate_rad_s)
-    throw InputError(fmt::format("IMU: yaw rate {:.4g} rad/s at t={:.6f} s is beyond any car's ({} rad/s)", s.gyro_z,
-                                 s.stamp, options_.max_yaw_rate_rad_s));
+    throw InputError(fmt::format("IMU: yaw rate {:.4g} rad/s at t={:.6f} s is beyond any car's ({} rad/s)",
+                                 s.gyro_z, s.stamp, options_.max_yaw_rate_rad_s));
   if (have_last_imu_) {
     if (s.stamp < last_imu_stamp_)
       throw InputError(
@@ -67,8 +67,8 @@ void OdometryIntegrator::add(const sensor::WheelSpeeds& w) {
     throw InputError(fmt::format("wheel speeds: non-finite sample at t={:.6f} s", w.stamp));
   for (const double v : {w.front_left, w.front_right, w.rear_left, w.rear_right})
     if (std::abs(v) > options_.max_wheel_speed_mps)
-      throw InputError(fmt::format("wheel speeds: {:.4g} m/s at t={:.6f} s is beyond any car's ({} m/s)", v, w.stamp,
-                                   options_.max_wheel_speed_mps));
+      throw InputError(fmt::format("wheel speeds: {:.4g} m/s at t={:.6f} s is beyond any car's ({} m/s)", v,
+                                   w.stamp, options_.max_wheel_speed_mps));
   if (have_last_wheel_) {
     if (w.stamp < last_wheel_stamp_)
       throw InputError(

@@ -21,7 +21,8 @@ constexpr int kMaxPngSide = 16384;
 /// pixel is allocated; a caller that knows the size to expect, e.g. a tile's, passes it).
 GrayImage read_gray_png(const std::filesystem::path& path, int max_side = kMaxPngSide);
 /// The same from PNG bytes in memory; `name` names them in errors.
-GrayImage decode_gray_png(std::span<const unsigned char> bytes, std::string_view name, int max_side = kMaxPngSide);
+GrayImage decode_gray_png(std::span<const unsigned char> bytes, std::string_view name,
+                          int max_side = kMaxPngSide);
 /// Encodes to PNG bytes in memory (so the caller can write them atomically).
 std::vector<unsigned char> encode_gray_png(const GrayImage& image);
 /// Encodes and writes atomically.

@@ -13,8 +13,8 @@
 #include "perennial/core/car_body.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
-#include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
+#include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_index.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
@@ -91,8 +91,9 @@ DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerO
   return in;
 }
 
-DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, const LocalizerOptions& options,
-                            const filter::GpsFusionOptions& ground_truth, const DecodeOptions& decode) {
+DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
+                            const LocalizerOptions& options, const filter::GpsFusionOptions& ground_truth,
+                            const DecodeOptions& decode) {
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
   const double cpu0 = process_cpu_seconds();
@@ -101,7 +102,8 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, 
   const std::string where = recording.path.string();
   if (rec.wheel_speeds.empty()) throw InputError(fmt::format("{}: no wheel speeds: cannot predict", where));
   if (!recording.read_revolutions)
-    throw InputError(fmt::format("{}: no LiDAR stream ({}): nothing to localize with", where, recording.format));
+    throw InputError(
+        fmt::format("{}: no LiDAR stream ({}): nothing to localize with", where, recording.format));
   DayInputs in;
   in.directory = recording.path;
   in.name = recording.name;

@@ -150,8 +150,10 @@ struct DecodeOptions {
 /// drive_recording.hpp). A day folder's revolutions are decoded on demand (decode.on_demand); a message
 /// recording's are read once, each made into its occupancy vector as it is read. Throws InputError naming
 /// the file on unreadable input.
-DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording, const LocalizerOptions& options,
-                            const filter::GpsFusionOptions& ground_truth = {}, const DecodeOptions& decode = {});
+DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
+                            const LocalizerOptions& options,
+                            const filter::GpsFusionOptions& ground_truth = {},
+                            const DecodeOptions& decode = {});
 
 /// Reads and decodes a day folder. Throws InputError naming the file on unreadable input.
 DayInputs load_day_inputs(const std::filesystem::path& day_dir, const LocalizerOptions& options,

@@ -5,8 +5,8 @@
 
 #include <chrono>
 #include <cmath>
-#include <set>
 #include <ctime>
+#include <set>
 
 #include "perennial/core/error.hpp"
 #include "perennial/filter/odometry.hpp"
@@ -28,7 +28,8 @@ double process_cpu_seconds() {
 void check_drive_belongs_to_map(const DayInputs& in, const map::TileStore& store) {
   const std::string map_name = store.directory().string();
   if (store.list().empty())
-    throw InputError(fmt::format("{}: the map has no tile: nothing to localize on (build one with build-map)", map_name));
+    throw InputError(
+        fmt::format("{}: the map has no tile: nothing to localize on (build one with build-map)", map_name));
   // The recording's GPS and truth are in its own local frame; the map's tiles in the map's. Different
   // origins would put every fix, and so every update, that far off.
   if (in.origin) {
@@ -36,11 +37,12 @@ void check_drive_belongs_to_map(const DayInputs& in, const map::TileStore& store
     const EnuPoint d = map_geo.to_local(*in.origin);
     const double off = std::hypot(d.east, d.north);
     if (off > kMaxOriginOffsetM || std::abs(d.up) > 100.0)
-      throw InputError(fmt::format(
-          "{}: its georeference ({:.7f}, {:.7f}) is {:.2f} m from the map's origin ({:.7f}, {:.7f}) in {}: the drive "
-          "is not in the map's frame",
-          in.directory.string(), in.origin->latitude_deg, in.origin->longitude_deg, off,
-          map_geo.origin().latitude_deg, map_geo.origin().longitude_deg, map_name));
+      throw InputError(
+          fmt::format("{}: its georeference ({:.7f}, {:.7f}) is {:.2f} m from the map's origin ({:.7f}, "
+                      "{:.7f}) in {}: the drive "
+                      "is not in the map's frame",
+                      in.directory.string(), in.origin->latitude_deg, in.origin->longitude_deg, off,
+                      map_geo.origin().latitude_deg, map_geo.origin().longitude_deg, map_name));
   }
   // A drive that never comes near a tile of the map does not belong to it.
   if (in.rtk && !in.rtk->empty()) {

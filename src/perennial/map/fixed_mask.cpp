@@ -31,7 +31,8 @@ struct GeoJsonReader {
     throw InputError(fmt::format("{}: feature {}: {}", file.string(), feature, what));
   }
   Vec2 point(const json& c) const {
-    if (!c.is_array() || c.size() < 2 || !c[0].is_number() || !c[1].is_number()) fail("a position is not [lon, lat]");
+    if (!c.is_array() || c.size() < 2 || !c[0].is_number() || !c[1].is_number())
+      fail("a position is not [lon, lat]");
     const double lon = c[0].get<double>(), lat = c[1].get<double>();
     if (!std::isfinite(lon) || !std::isfinite(lat) || std::abs(lat) > 90.0 || std::abs(lon) > 180.0)
       fail(fmt::format("position [{}, {}] is not a WGS84 longitude/latitude", lon, lat));
@@ -76,8 +77,10 @@ struct GeoJsonReader {
       if (!(r >= 0.0 && r <= kMaxShapeSize_m))
         fail(fmt::format("radius_m {} is not in [0, {}] m", r, kMaxShapeSize_m));
       const auto add = [&](const json& p) { shapes.push_back({MaskShape::Kind::kDisc, {{point(p)}}, r}); };
-      if (type == "Point") add(c);
-      else for (const auto& p : c) add(p);
+      if (type == "Point")
+        add(c);
+      else
+        for (const auto& p : c) add(p);
     } else if (type == "LineString" || type == "MultiLineString") {
       const double w = prop("width_m", o.default_width_m);
       if (!(w >= 0.0 && w <= kMaxShapeSize_m))
@@ -87,8 +90,10 @@ struct GeoJsonReader {
         if (positions.empty()) fail("a LineString has no position");
         shapes.push_back({MaskShape::Kind::kBand, {std::move(positions)}, w});
       };
-      if (type == "LineString") band(c);
-      else for (const auto& l : c) band(l);
+      if (type == "LineString")
+        band(c);
+      else
+        for (const auto& l : c) band(l);
     } else {
       fail(fmt::format("unsupported geometry type '{}'", type));
     }
@@ -113,7 +118,8 @@ double distance_to_segment(Vec2 p, Vec2 a, Vec2 b) {
 double distance_to_polyline(const std::vector<Vec2>& line, Vec2 p) {
   double d = std::numeric_limits<double>::infinity();
   if (line.size() == 1) return std::hypot(p.x - line[0].x, p.y - line[0].y);
-  for (std::size_t i = 0; i + 1 < line.size(); ++i) d = std::min(d, distance_to_segment(p, line[i], line[i + 1]));
+  for (std::size_t i = 0; i + 1 < line.size(); ++i)
+    d = std::min(d, distance_to_segment(p, line[i], line[i + 1]));
   return d;
 }
 
@@ -135,7 +141,8 @@ bool covers(const MaskShape& s, Vec2 p, double grow) {
 
 }  // namespace
 
-std::vector<MaskShape> read_mask_geojson(const std::filesystem::path& file, const Georeference& georeference) {
+std::vector<MaskShape> read_mask_geojson(const std::filesystem::path& file,
+                                         const Georeference& georeference) {
   io::require_regular_file(file, "GeoJSON file");
   std::ifstream in(file);
   if (!in) throw InputError(fmt::format("{}: cannot open GeoJSON file", file.string()));
@@ -195,8 +202,10 @@ MaskRasterStats rasterize_mask(const TileStore& store, const std::vector<MaskSha
                          grid.inverse_resolution();
     if (!(cells <= kMaxShapeCells))
       throw InputError(fmt::format("mask shape {}: {:.0f} m x {:.0f} m is more than {:.0f} cells",
-                                   &s - shapes.data() + 1, max_x - min_x + 2 * pad, max_y - min_y + 2 * pad, kMaxShapeCells));
-    const CellIndex lo = grid.cell_of({min_x - pad, min_y - pad}), hi = grid.cell_of({max_x + pad, max_y + pad});
+                                   &s - shapes.data() + 1, max_x - min_x + 2 * pad, max_y - min_y + 2 * pad,
+                                   kMaxShapeCells));
+    const CellIndex lo = grid.cell_of({min_x - pad, min_y - pad}),
+                    hi = grid.cell_of({max_x + pad, max_y + pad});
     for (std::int64_t cy = lo.y; cy <= hi.y; ++cy)
       for (std::int64_t cx = lo.x; cx <= hi.x; ++cx) {
         const CellIndex c{cx, cy};

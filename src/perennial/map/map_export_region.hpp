@@ -15,10 +15,12 @@ inline constexpr double kMaxExportCells = 400e6;
 
 /// The cells of [min, max] on the grid; throws OptionsError when the region is not finite, empty or larger
 /// than kMaxExportCells cells (the message gives its size and the memory it would need).
-[[nodiscard]] inline CellRect checked_export_region(const TileGrid& grid, Vec2 min, Vec2 max, int downsample) {
+[[nodiscard]] inline CellRect checked_export_region(const TileGrid& grid, Vec2 min, Vec2 max,
+                                                    int downsample) {
   if (!std::isfinite(min.x) || !std::isfinite(min.y) || !std::isfinite(max.x) || !std::isfinite(max.y))
     throw OptionsError("--region: coordinates must be finite numbers");
-  if (!(max.x > min.x) || !(max.y > min.y)) throw OptionsError("--region: XMAX must exceed XMIN and YMAX YMIN");
+  if (!(max.x > min.x) || !(max.y > min.y))
+    throw OptionsError("--region: XMAX must exceed XMIN and YMAX YMIN");
   const double r = grid.resolution();
   const double w = std::ceil((max.x - min.x) / r), h = std::ceil((max.y - min.y) / r);
   const double cells = w * h;
@@ -27,10 +29,11 @@ inline constexpr double kMaxExportCells = 400e6;
   const double bytes = std::ceil(w / ds) * std::ceil(h / ds) * 15.0;
   if (cells > kMaxExportCells || std::abs(min.x) / r > 1e15 || std::abs(min.y) / r > 1e15 ||
       std::abs(max.x) / r > 1e15 || std::abs(max.y) / r > 1e15)
-    throw OptionsError(fmt::format(
-        "--region: {:.0f} x {:.0f} m is {:.3g} x {:.3g} cells ({:.3g} cells, about {:.3g} GB to render); at most "
-        "{:.0f} million cells: give a smaller region",
-        max.x - min.x, max.y - min.y, w, h, cells, bytes / 1e9, kMaxExportCells / 1e6));
+    throw OptionsError(
+        fmt::format("--region: {:.0f} x {:.0f} m is {:.3g} x {:.3g} cells ({:.3g} cells, about {:.3g} GB to "
+                    "render); at most "
+                    "{:.0f} million cells: give a smaller region",
+                    max.x - min.x, max.y - min.y, w, h, cells, bytes / 1e9, kMaxExportCells / 1e6));
   return cell_rect_of_region(grid, min, max);
 }
 

@@ -21,7 +21,7 @@ namespace {
 
 constexpr const char* kFormat = "perennial-map-generation";
 constexpr int kVersion = 1;
-constexpr std::size_t kMaxTiles = 10'000'000;        // bounds a manifest read from disk
+constexpr std::size_t kMaxTiles = 10'000'000;  // bounds a manifest read from disk
 constexpr std::uintmax_t kMaxManifestBytes = 1u << 30;
 
 bool parse_int(std::string_view s, std::int64_t& out) {
@@ -72,7 +72,9 @@ std::vector<std::int64_t> manifest_numbers(const fs::path& dir) {
 }  // namespace
 
 std::string plain_tile_name(TileKey k) { return fmt::format("tile_{}_{}.png", k.x, k.y); }
-std::string generation_tile_name(TileKey k, std::int64_t g) { return fmt::format("tile_{}_{}.g{}.png", k.x, k.y, g); }
+std::string generation_tile_name(TileKey k, std::int64_t g) {
+  return fmt::format("tile_{}_{}.g{}.png", k.x, k.y, g);
+}
 
 namespace {
 /// tile_<x>_<y><rest>: the key and <rest>, with x and y exact decimal int32 (no leading zeros or '+').
@@ -173,7 +175,8 @@ Generation read_generation(const fs::path& dir, std::int64_t n) {
     return g;
   }
   const fs::path file = generation_manifest_path(dir, n);
-  if (!fs::exists(file)) throw InputError(fmt::format("{}: no such generation (manifest missing)", file.string()));
+  if (!fs::exists(file))
+    throw InputError(fmt::format("{}: no such generation (manifest missing)", file.string()));
   if (fs::file_size(file) > kMaxManifestBytes)
     throw InputError(fmt::format("{}: manifest larger than {} bytes", file.string(), kMaxManifestBytes));
   Generation g;
@@ -182,8 +185,8 @@ Generation read_generation(const fs::path& dir, std::int64_t n) {
     if (!y["format"] || y["format"].as<std::string>() != kFormat)
       throw InputError(fmt::format("{}: not a {} manifest", file.string(), kFormat));
     if (y["version"].as<int>() != kVersion)
-      throw InputError(fmt::format("{}: version {} (this program reads {})", file.string(), y["version"].as<int>(),
-                                   kVersion));
+      throw InputError(fmt::format("{}: version {} (this program reads {})", file.string(),
+                                   y["version"].as<int>(), kVersion));
     GenerationInfo& i = g.info;
     i.generation = y["generation"].as<std::int64_t>();
     if (i.generation != n)
@@ -202,14 +205,15 @@ Generation read_generation(const fs::path& dir, std::int64_t n) {
     if (tiles.size() > kMaxTiles)
       throw InputError(fmt::format("{}: {} tiles (at most {})", file.string(), tiles.size(), kMaxTiles));
     for (const auto& t : tiles) {
-      if (!t.IsSequence() || t.size() != 3) throw InputError(fmt::format("{}: a tile entry is not [ix, iy, file]", file.string()));
+      if (!t.IsSequence() || t.size() != 3)
+        throw InputError(fmt::format("{}: a tile entry is not [ix, iy, file]", file.string()));
       const TileKey key{t[0].as<std::int32_t>(), t[1].as<std::int32_t>()};
       const auto name = t[2].as<std::string>();
       const auto gen = parse_generation_tile_name(name);
       const bool ok = (parse_plain_tile_name(name) == key) || (gen && gen->first == key && gen->second <= n);
       if (!ok)
-        throw InputError(fmt::format("{}: '{}' is not a file of tile ({}, {}) in generation {}", file.string(),
-                                     name.substr(0, 80), key.x, key.y, n));
+        throw InputError(fmt::format("{}: '{}' is not a file of tile ({}, {}) in generation {}",
+                                     file.string(), name.substr(0, 80), key.x, key.y, n));
       if (!g.tiles.emplace(key, name).second)
         throw InputError(fmt::format("{}: tile ({}, {}) listed twice", file.string(), key.x, key.y));
     }
@@ -236,7 +240,8 @@ void write_generation_manifest(const fs::path& dir, const Generation& g) {
   out << YAML::Key << "cells_changed" << YAML::Value << i.cells_changed;
   if (i.rollback_of >= 0) out << YAML::Key << "rollback_of" << YAML::Value << i.rollback_of;
   out << YAML::Key << "tiles" << YAML::Value << YAML::BeginSeq;
-  for (const auto& [k, name] : g.tiles) out << YAML::Flow << YAML::BeginSeq << k.x << k.y << name << YAML::EndSeq;
+  for (const auto& [k, name] : g.tiles)
+    out << YAML::Flow << YAML::BeginSeq << k.x << k.y << name << YAML::EndSeq;
   out << YAML::EndSeq << YAML::EndMap;
   io::write_file_atomically(generation_manifest_path(dir, i.generation), std::string(out.c_str()) + "\n");
 }
@@ -268,11 +273,13 @@ std::int64_t rollback_map(const fs::path& dir, std::optional<std::int64_t> targe
     to = *target;
   } else {  // the parent of the drive HEAD holds (a rollback holds an older generation's tiles)
     GenerationInfo source = read_generation(dir, *head).info;
-    while (source.mode == "rollback" && source.generation > 0) source = read_generation(dir, source.parent).info;
+    while (source.mode == "rollback" && source.generation > 0)
+      source = read_generation(dir, source.parent).info;
     to = source.parent;
   }
   if (to < 0 || to >= *head)
-    throw OptionsError(fmt::format("{}: cannot roll back to generation {} (HEAD is {})", dir.string(), to, *head));
+    throw OptionsError(
+        fmt::format("{}: cannot roll back to generation {} (HEAD is {})", dir.string(), to, *head));
   Generation g = read_generation(dir, to);
   g.info.generation = *head + 1;
   g.info.parent = to;  // a later rollback walks further back
@@ -338,10 +345,13 @@ void checkout_map(const fs::path& dir, std::int64_t n, const fs::path& out) {
     throw OptionsError(fmt::format("{}: exists and is not an empty folder", out.string()));
   fs::create_directories(out / "tiles");
   fs::copy_file(dir / "map.yaml", out / "map.yaml");
-  for (const auto& [key, name] : g.tiles) fs::copy_file(dir / "tiles" / name, out / "tiles" / plain_tile_name(key));
+  for (const auto& [key, name] : g.tiles)
+    fs::copy_file(dir / "tiles" / name, out / "tiles" / plain_tile_name(key));
   for (const char* sub : {"mask", "stationarity"})
-    if (fs::is_directory(dir / sub)) fs::copy(dir / sub, out / sub, fs::copy_options::recursive);
-    else if (std::string(sub) == "mask") fs::create_directories(out / sub);
+    if (fs::is_directory(dir / sub))
+      fs::copy(dir / sub, out / sub, fs::copy_options::recursive);
+    else if (std::string(sub) == "mask")
+      fs::create_directories(out / sub);
 }
 
 }  // namespace perennial::map

@@ -41,7 +41,8 @@ struct Generation {
 /// The key of a plain tile name (tile_<ix>_<iy>.png) that round-trips exactly; std::nullopt otherwise.
 [[nodiscard]] std::optional<TileKey> parse_plain_tile_name(const std::string& name);
 /// The key and generation of tile_<ix>_<iy>.g<N>.png (exact round trip), std::nullopt otherwise.
-[[nodiscard]] std::optional<std::pair<TileKey, std::int64_t>> parse_generation_tile_name(const std::string& name);
+[[nodiscard]] std::optional<std::pair<TileKey, std::int64_t>> parse_generation_tile_name(
+    const std::string& name);
 
 /// The plain tiles of MAP/tiles (generation 0). A name that looks like a tile but does not round-trip
 /// (tile_050_0.png) is skipped with a warning.
@@ -81,7 +82,8 @@ PruneStats prune_map(const std::filesystem::path& map_dir, int keep, bool wait_f
 
 /// Writes generation N of the map as a plain map folder (map.yaml, tiles/tile_<ix>_<iy>.png, mask/,
 /// stationarity/) at `out`, which must not exist or be empty.
-void checkout_map(const std::filesystem::path& map_dir, std::int64_t generation, const std::filesystem::path& out);
+void checkout_map(const std::filesystem::path& map_dir, std::int64_t generation,
+                  const std::filesystem::path& out);
 
 /// Current UTC time, ISO 8601.
 [[nodiscard]] std::string utc_now_iso8601();

@@ -53,7 +53,8 @@ std::shared_ptr<MapLock> MapLock::acquire(const fs::path& dir, bool wait) {
   const fs::path file = dir / ".lock";
   const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd < 0)
-    throw std::runtime_error(fmt::format("{}: cannot open the map's lock file: {}", file.string(), std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("{}: cannot open the map's lock file: {}", file.string(), std::strerror(errno)));
   while (::flock(fd, LOCK_EX | (wait ? 0 : LOCK_NB)) != 0) {
     const int err = errno;
     if (err == EINTR) continue;
@@ -62,9 +63,9 @@ std::shared_ptr<MapLock> MapLock::acquire(const fs::path& dir, bool wait) {
       const ssize_t n = ::pread(fd, buf, sizeof buf - 1, 0);
       ::close(fd);
       const std::string holder = n > 0 ? std::string(buf, static_cast<std::size_t>(n)) : std::string("?");
-      throw MapLockedError(fmt::format(
-          "{}: another process (pid {}) is updating this map; wait for it or use --wait", dir.string(),
-          holder.substr(0, holder.find_first_of("\n "))));
+      throw MapLockedError(
+          fmt::format("{}: another process (pid {}) is updating this map; wait for it or use --wait",
+                      dir.string(), holder.substr(0, holder.find_first_of("\n "))));
     }
     ::close(fd);
     throw std::runtime_error(fmt::format("{}: cannot lock: {}", file.string(), std::strerror(err)));

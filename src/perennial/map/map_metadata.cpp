@@ -4,8 +4,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include "perennial/core/error.hpp"
-#include "perennial/io/regular_file.hpp"
 #include "perennial/io/atomic_file.hpp"
+#include "perennial/io/regular_file.hpp"
 
 namespace perennial::map {
 
@@ -43,11 +43,12 @@ void write_map_metadata(const std::filesystem::path& file, const MapMetadata& m)
   out << YAML::EndMap;
   out << YAML::Key << "values" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "occupancy" << YAML::Value << "0 free .. 100 occupied, 50 never observed";
-  out << YAML::Key << "png" << YAML::Value << "pixel = 255 - round(2.55 * value): free white, occupied black, unknown grey";
+  out << YAML::Key << "png" << YAML::Value
+      << "pixel = 255 - round(2.55 * value): free white, occupied black, unknown grey";
   out << YAML::Key << "mask_png" << YAML::Value << "0 (black) = fixed structure, 255 (white) = not fixed";
-  out << YAML::Key << "ros_map_server" << YAML::Value << YAML::Flow << YAML::BeginMap
-      << YAML::Key << "negate" << YAML::Value << 0 << YAML::Key << "occupied_thresh" << YAML::Value << 0.65
-      << YAML::Key << "free_thresh" << YAML::Value << 0.196 << YAML::EndMap;
+  out << YAML::Key << "ros_map_server" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "negate"
+      << YAML::Value << 0 << YAML::Key << "occupied_thresh" << YAML::Value << 0.65 << YAML::Key
+      << "free_thresh" << YAML::Value << 0.196 << YAML::EndMap;
   out << YAML::EndMap;
   out << YAML::EndMap;
   io::write_file_atomically(file, std::string_view(out.c_str(), out.size()));
@@ -69,7 +70,8 @@ T required(const YAML::Node& node, const char* key, const std::filesystem::path&
 }  // namespace
 
 MapMetadata read_map_metadata(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw InputError(fmt::format("{}: no such map manifest", file.string()));
+  if (!std::filesystem::exists(file))
+    throw InputError(fmt::format("{}: no such map manifest", file.string()));
   YAML::Node root;
   io::require_regular_file(file, "map manifest");
   try {
@@ -98,7 +100,8 @@ MapMetadata read_map_metadata(const std::filesystem::path& file) {
     utm.northern = required<std::string>(u, "hemisphere", file) != "south";
     utm.easting = required<double>(u, "easting_m", file);
     utm.northing = required<double>(u, "northing_m", file);
-    m.georeference = Georeference::from_utm(utm, u["altitude_m"] ? required<double>(u, "altitude_m", file) : 0.0);
+    m.georeference =
+        Georeference::from_utm(utm, u["altitude_m"] ? required<double>(u, "altitude_m", file) : 0.0);
   } else {
     throw InputError(fmt::format("{}: georeference needs 'origin' (lat/lon) or 'origin_utm'", file.string()));
   }

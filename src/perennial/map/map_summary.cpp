@@ -54,10 +54,12 @@ io::RgbImage render_mosaic(const TileStore& store, const CellRect& rect, const M
   const std::int64_t w_cells = rect.width(), h_cells = rect.height();
   if (w_cells <= 0 || h_cells <= 0 || w_cells > 400'000'000 || h_cells > 400'000'000 ||
       w_cells * h_cells > 400'000'000)
-    throw std::invalid_argument("mosaic: region is empty or larger than 400 million cells (use downsampling)");
+    throw std::invalid_argument(
+        "mosaic: region is empty or larger than 400 million cells (use downsampling)");
   const int w = static_cast<int>((w_cells + ds - 1) / ds), h = static_cast<int>((h_cells + ds - 1) / ds);
   // Accumulate per output pixel: sum of occupancy, count, fixed count.
-  std::vector<std::uint32_t> sum(static_cast<std::size_t>(w) * h, 0), count(sum.size(), 0), fixed(sum.size(), 0);
+  std::vector<std::uint32_t> sum(static_cast<std::size_t>(w) * h, 0), count(sum.size(), 0),
+      fixed(sum.size(), 0);
   const TileKey t0 = grid.tile_of(rect.min), t1 = grid.tile_of(rect.max);
   for (std::int32_t ty = t0.y; ty <= t1.y; ++ty)
     for (std::int32_t tx = t0.x; tx <= t1.x; ++tx) {
@@ -68,7 +70,8 @@ io::RgbImage render_mosaic(const TileStore& store, const CellRect& rect, const M
       const std::int64_t y0 = std::max(first.y, rect.min.y), y1 = std::min(first.y + n - 1, rect.max.y);
       for (std::int64_t gy = y0; gy <= y1; ++gy)
         for (std::int64_t gx = x0; gx <= x1; ++gx) {
-          const std::size_t src = static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(gx - first.x);
+          const std::size_t src =
+              static_cast<std::size_t>(gy - first.y) * n + static_cast<std::size_t>(gx - first.x);
           const auto px = static_cast<std::size_t>((gx - rect.min.x) / ds);
           const auto row = static_cast<std::size_t>((rect.max.y - gy) / ds);  // north up
           const std::size_t o = row * w + px;
@@ -81,7 +84,8 @@ io::RgbImage render_mosaic(const TileStore& store, const CellRect& rect, const M
   const std::uint32_t cells_per_pixel = static_cast<std::uint32_t>(ds * ds);
   for (std::size_t o = 0; o < sum.size(); ++o) {
     // Cells of absent tiles count as unknown (50) in the mean.
-    const std::uint32_t total = sum[o] + (cells_per_pixel - std::min(count[o], cells_per_pixel)) * kUnknownValue;
+    const std::uint32_t total =
+        sum[o] + (cells_per_pixel - std::min(count[o], cells_per_pixel)) * kUnknownValue;
     const auto v = static_cast<std::uint8_t>((total + cells_per_pixel / 2) / cells_per_pixel);
     const std::uint8_t g = occupancy_to_pixel(v);
     std::uint8_t* p = &img.pixels[o * 3];

@@ -21,11 +21,13 @@ TileCache::~TileCache() {
   if (!updating_) return;
   try {
     if (std::uncaught_exceptions() > uncaught_at_construction_) {
-      const bool pending = store_.staged_tiles() > 0 ||
-                           std::any_of(entries_.begin(), entries_.end(), [](const auto& e) { return e.second.dirty; });
+      const bool pending =
+          store_.staged_tiles() > 0 ||
+          std::any_of(entries_.begin(), entries_.end(), [](const auto& e) { return e.second.dirty; });
       if (pending)
-        spdlog::warn("{}: the update was interrupted by an error: not committed (the map stays at generation {})",
-                     store_.directory().string(), store_.generation());
+        spdlog::warn(
+            "{}: the update was interrupted by an error: not committed (the map stays at generation {})",
+            store_.directory().string(), store_.generation());
       store_.abandon();
     } else {
       flush();

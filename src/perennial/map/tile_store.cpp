@@ -148,7 +148,8 @@ std::optional<Tile> TileStore::load_committed(TileKey key) const {
 }
 
 std::optional<Tile> TileStore::load(TileKey key) const {
-  if (const auto s = staged_.find(key); s != staged_.end()) return load_files(key, dir_ / "tiles" / s->second.file);
+  if (const auto s = staged_.find(key); s != staged_.end())
+    return load_files(key, dir_ / "tiles" / s->second.file);
   return load_committed(key);
 }
 
@@ -245,7 +246,7 @@ std::int64_t TileStore::commit(const CommitInfo& info) {
     g.info.cells_changed += s.cells_changed;
   }
   g.info.tiles = g.tiles.size();
-  write_generation_manifest(dir_, g);  // durable before HEAD names it
+  write_generation_manifest(dir_, g);   // durable before HEAD names it
   write_head(dir_, g.info.generation);  // the commit point
   generation_ = g.info.generation;
   versioned_ = true;

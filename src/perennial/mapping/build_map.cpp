@@ -20,8 +20,8 @@
 #include "perennial/map/tile_store.hpp"
 #include "perennial/mapping/carmen_motion.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
-#include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
+#include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
 namespace perennial::mapping {
 
@@ -105,13 +105,15 @@ filter::Trajectory read_pose_file(const std::filesystem::path& file) {
 BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const std::filesystem::path& map_dir,
                                   const BuildMapOptions& options) {
   const auto t0 = Clock::now();
-  BuildMapReport r = build_map_from_recording(sensor::recording::open_drive_recording(day_dir), map_dir, options);
+  BuildMapReport r =
+      build_map_from_recording(sensor::recording::open_drive_recording(day_dir), map_dir, options);
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }
 
 BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording& recording,
-                                        const std::filesystem::path& map_dir, const BuildMapOptions& options_in) {
+                                        const std::filesystem::path& map_dir,
+                                        const BuildMapOptions& options_in) {
   const auto t0 = Clock::now();
   BuildMapOptions options = options_in;
   options.validate();
@@ -120,10 +122,11 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
   if (rec.wheel_speeds.empty())
     throw InputError(fmt::format("{}: no odometry: the recording has no wheel-speed sample", where));
   if (rec.imu.empty())
-    throw InputError(fmt::format("{}: no odometry: the recording has no IMU sample (the yaw rate comes from the gyro)",
-                                 where));
+    throw InputError(fmt::format(
+        "{}: no odometry: the recording has no IMU sample (the yaw rate comes from the gyro)", where));
   if (!recording.read_revolutions)
-    throw InputError(fmt::format("{}: no LiDAR stream ({}): nothing to build a map from", where, recording.format));
+    throw InputError(
+        fmt::format("{}: no LiDAR stream ({}): nothing to build a map from", where, recording.format));
 
   BuildMapReport report;
   std::optional<filter::Trajectory> given;
@@ -137,10 +140,10 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
           return usable_fix(f, options.fusion.rtk_only);
         }));
     if (usable == 0)
-      throw InputError(
-          fmt::format("{}: no GPS fix: the recording holds {} fixes, none {}; the map cannot be geo-referenced "
-                      "(give --poses FILE to build it from known poses)",
-                      where, rec.gps.size(), options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
+      throw InputError(fmt::format(
+          "{}: no GPS fix: the recording holds {} fixes, none {}; the map cannot be geo-referenced "
+          "(give --poses FILE to build it from known poses)",
+          where, rec.gps.size(), options.fusion.rtk_only ? "RTK fixed or float" : "usable"));
     options.fusion.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
     try {
       fused = filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, recording.georeference(),
@@ -169,7 +172,8 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
   std::optional<map::TileCache> cache;
   if (!map_dir.empty()) {
     store.emplace(map::TileStore::create(
-        map_dir, map::MapMetadata{recording.origin ? recording.georeference() : Georeference(), options.grid}));
+        map_dir,
+        map::MapMetadata{recording.origin ? recording.georeference() : Georeference(), options.grid}));
     cache.emplace(*store, options.cache);
     cache->set_commit_info({recording.name, "build-map"});
   } else {
@@ -195,32 +199,35 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
   const sensor::VehicleGeometry& v = recording.vehicle;
   const CarBodyBox body = car_body_box(v.length_m, v.width_m, v.rear_overhang_m, options.car_body_margin_m);
   bool enough = false;  // max_scans reached: the rest of the recording is read, not used
-  recording.read_revolutions(sensor::Vlp16PcapOptions{}, [&](sensor::LidarRevolution&& revolution) {
-    const sensor::LidarRevolution* rev = &revolution;
-    if (enough) return;
-    ++report.revolutions;
-    if (!rev->complete) {
-      ++report.incomplete_revolutions;
-      return;
-    }
-    ScanInput in;
-    in.scan = ov_builder.build(*rev, pose_at);
-    if (options.drop_vehicle_points) {
-      const std::size_t before = in.scan.points.size();
-      std::erase_if(in.scan.points, [&](const Point2f& p) { return body.contains(p.x, p.y); });
-      report.vehicle_points_dropped += before - in.scan.points.size();
-    }
-    const double t = in.scan.stamp;
-    in.odometry = *odometry.at(t, filter::Extrapolation::kClamp);
-    if (given) {
-      in.given = given->at(t);
-    } else {
-      in.geo = fused.trajectory.at(t);
-      in.position_variance = variance_at(fused.trajectory, fused.position_variance, t);
-    }
-    builder.add(in);
-    enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
-  }, nullptr);
+  recording.read_revolutions(
+      sensor::Vlp16PcapOptions{},
+      [&](sensor::LidarRevolution&& revolution) {
+        const sensor::LidarRevolution* rev = &revolution;
+        if (enough) return;
+        ++report.revolutions;
+        if (!rev->complete) {
+          ++report.incomplete_revolutions;
+          return;
+        }
+        ScanInput in;
+        in.scan = ov_builder.build(*rev, pose_at);
+        if (options.drop_vehicle_points) {
+          const std::size_t before = in.scan.points.size();
+          std::erase_if(in.scan.points, [&](const Point2f& p) { return body.contains(p.x, p.y); });
+          report.vehicle_points_dropped += before - in.scan.points.size();
+        }
+        const double t = in.scan.stamp;
+        in.odometry = *odometry.at(t, filter::Extrapolation::kClamp);
+        if (given) {
+          in.given = given->at(t);
+        } else {
+          in.geo = fused.trajectory.at(t);
+          in.position_variance = variance_at(fused.trajectory, fused.position_variance, t);
+        }
+        builder.add(in);
+        enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
+      },
+      nullptr);
   builder.finish();
   report.builder = builder.report();
   report.poses = builder.frame_poses();

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <numbers>
@@ -41,7 +41,8 @@ class DecompressedBuf : public std::streambuf {
     io::require_regular_file(file, "log");
     std::error_code ec;
     const std::uintmax_t size = std::filesystem::file_size(file, ec);
-    limit_ = std::min(kMaxDecompressed, std::max(kMinLimit, kMaxExpansion * static_cast<std::uint64_t>(ec ? 0 : size)));
+    limit_ = std::min(kMaxDecompressed,
+                      std::max(kMinLimit, kMaxExpansion * static_cast<std::uint64_t>(ec ? 0 : size)));
     if (bz2) {
       const std::string cmd = "bzip2 -dc " + shell_quote(file.string()) + " 2>/dev/null";
       pipe_ = ::popen(cmd.c_str(), "r");
@@ -97,9 +98,10 @@ class DecompressedBuf : public std::streambuf {
     total_ += n;
     refused_ = total_ > limit_;
     if (refused_)
-      throw InputError(fmt::format("{}: decompresses to more than {} bytes ({} times its size, at most 2 GiB): "
-                                   "refused as a decompression bomb",
-                                   file_.string(), limit_, kMaxExpansion));
+      throw InputError(
+          fmt::format("{}: decompresses to more than {} bytes ({} times its size, at most 2 GiB): "
+                      "refused as a decompression bomb",
+                      file_.string(), limit_, kMaxExpansion));
     setg(buf_.data(), buf_.data(), buf_.data() + n);
     return traits_type::to_int_type(buf_[0]);
   }
@@ -159,8 +161,8 @@ class Fields {
   std::size_t line_no_;
 };
 
-void add_points(CarmenScan& s, const Fields& f, std::size_t first, std::size_t n, double start_angle, double step,
-                const CarmenReadOptions& o, double laser_offset, CarmenReport& rep) {
+void add_points(CarmenScan& s, const Fields& f, std::size_t first, std::size_t n, double start_angle,
+                double step, const CarmenReadOptions& o, double laser_offset, CarmenReport& rep) {
   s.beams = n;
   s.scan.points.reserve(n);
   for (std::size_t i = 0; i < n; ++i) {
@@ -170,7 +172,8 @@ void add_points(CarmenScan& s, const Fields& f, std::size_t first, std::size_t n
       continue;
     }
     const double a = start_angle + static_cast<double>(i) * step;
-    s.scan.points.push_back({static_cast<float>(laser_offset + r * std::cos(a)), static_cast<float>(r * std::sin(a))});
+    s.scan.points.push_back(
+        {static_cast<float>(laser_offset + r * std::cos(a)), static_cast<float>(r * std::sin(a))});
   }
   s.scan.sensor_origin_car = {laser_offset, 0.0};
   rep.points += s.scan.points.size();
@@ -198,7 +201,8 @@ std::string read_text_maybe_compressed(const std::filesystem::path& file) {
   return ss.str();
 }
 
-CarmenLog read_carmen_log(const std::filesystem::path& file, const CarmenReadOptions& options, bool require_odometry) {
+CarmenLog read_carmen_log(const std::filesystem::path& file, const CarmenReadOptions& options,
+                          bool require_odometry) {
   bool bz2 = false;
   if (compressed(file, bz2)) {  // streamed: the decompressed text is never held whole
     DecompressedBuf buf(file, bz2);
@@ -259,11 +263,13 @@ CarmenLog read_carmen_log(std::istream& in, std::string_view source, const Carme
       CarmenScan s;
       s.line = line_no;
       s.stamp = f.num(2 + n + 6);
-      const double step = options.spacing == BeamSpacing::kPiOverN ? std::numbers::pi / static_cast<double>(n)
-                                                                    : std::numbers::pi / static_cast<double>(n - 1);
+      const double step = options.spacing == BeamSpacing::kPiOverN
+                              ? std::numbers::pi / static_cast<double>(n)
+                              : std::numbers::pi / static_cast<double>(n - 1);
       add_points(s, f, 2, n, -std::numbers::pi / 2.0, step, options, 0.0, rep);
       // Both poses of these raw logs are the raw odometry of the laser; the second one is "odom".
-      raw.push_back({log.scans.size(), {f.num(2 + n + 3), f.num(2 + n + 4), normalize_angle(f.num(2 + n + 5))}});
+      raw.push_back(
+          {log.scans.size(), {f.num(2 + n + 3), f.num(2 + n + 4), normalize_angle(f.num(2 + n + 5))}});
       // A log whose poses are all zero carries no odometry (the first scans of a log are at zero).
       const Pose2& lp = raw.back().laser_pose;
       if (lp.x != 0.0 || lp.y != 0.0 || lp.yaw != 0.0) have_odometry_pose = true;
@@ -274,7 +280,8 @@ CarmenLog read_carmen_log(std::istream& in, std::string_view source, const Carme
     } else if (kind == "ROBOTLASER1") {
       ++rep.robotlaser;
       // laser_type start_angle fov resolution max_range accuracy remission_mode n r_1..r_n m rem_1..rem_m
-      // laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fwd side turn_axis timestamp host logger
+      // laser_x laser_y laser_theta robot_x robot_y robot_theta tv rv fwd side turn_axis timestamp host
+      // logger
       const std::size_t n = f.count(8, 100000);
       const std::size_t m = f.count(9 + n, 100000);
       const std::size_t tail = 10 + n + m;
@@ -306,10 +313,11 @@ CarmenLog read_carmen_log(std::istream& in, std::string_view source, const Carme
       ++rep.other;
     }
   }
-  if (log.scans.empty()) throw InputError(fmt::format("{}: no laser scan (FLASER or ROBOTLASER1) in the log", source));
+  if (log.scans.empty())
+    throw InputError(fmt::format("{}: no laser scan (FLASER or ROBOTLASER1) in the log", source));
   if (require_odometry && !have_odometry_pose && log.odometry.empty())
-    throw InputError(fmt::format("{}: no odometry (no ODOM message and no laser message with an odometry pose)",
-                                 source));
+    throw InputError(
+        fmt::format("{}: no odometry (no ODOM message and no laser message with an odometry pose)", source));
   // FLASER: the laser sits at x = offset on the robot; the poses in the message are the laser's.
   double offset = options.laser_offset_m;
   if (std::isnan(offset)) {
@@ -317,7 +325,8 @@ CarmenLog read_carmen_log(std::istream& in, std::string_view source, const Carme
     if (const auto it = log.params.find("robot_frontlaser_offset"); it != log.params.end()) {
       const auto [p, ec] = std::from_chars(it->second.data(), it->second.data() + it->second.size(), offset);
       if (ec != std::errc() || !std::isfinite(offset))
-        throw InputError(fmt::format("{}: PARAM robot_frontlaser_offset '{}' is not a number", source, it->second));
+        throw InputError(
+            fmt::format("{}: PARAM robot_frontlaser_offset '{}' is not a number", source, it->second));
     }
   }
   log.laser_offset_m = offset;
@@ -325,7 +334,8 @@ CarmenLog read_carmen_log(std::istream& in, std::string_view source, const Carme
     CarmenScan& s = log.scans[r.index];
     for (Point2f& p : s.scan.points) p.x = static_cast<float>(p.x + offset);
     s.scan.sensor_origin_car = {offset, 0.0};
-    s.odometry = r.laser_pose.compose(Pose2{-offset, 0.0, 0.0});  // T_odom_robot = T_odom_laser * T_laser_robot
+    s.odometry =
+        r.laser_pose.compose(Pose2{-offset, 0.0, 0.0});  // T_odom_robot = T_odom_laser * T_laser_robot
   }
   return log;
 }

@@ -19,7 +19,8 @@ void ScanMatcherOptions::validate() const {
   // A bound the drive can still afford (each pose scores every point of every scan): 100 million poses
   // would run for hours before anyone saw why.
   if (num_poses < 1 || num_poses > kMaxPoses)
-    throw OptionsError(fmt::format("scan matcher: num_poses must be in [1, {}] (got {})", kMaxPoses, num_poses));
+    throw OptionsError(
+        fmt::format("scan matcher: num_poses must be in [1, {}] (got {})", kMaxPoses, num_poses));
   if (climb_starts < 1) throw OptionsError("scan matcher: climb_starts must be >= 1");
   if (!(climb_switch_margin >= 0.0)) throw OptionsError("scan matcher: climb_switch_margin must be >= 0");
   if (sample_points < 0) throw OptionsError("scan matcher: sample_points must be >= 0");

@@ -17,15 +17,15 @@
 namespace perennial::matching {
 
 struct ScanMatcherOptions {
-  int num_poses = 300;               ///< N random poses per match (paper: "a random number of poses")
+  int num_poses = 300;                      ///< N random poses per match (paper: "a random number of poses")
   static constexpr int kMaxPoses = 100000;  ///< validate() refuses more
-  double spread_scale = 3.0;         ///< search sigma = spread_scale * the predicted pose's sigma
-  double min_sigma_xy_m = 0.10;      ///< floor of the search sigma in x and y [m]
-  double max_sigma_xy_m = 1.50;      ///< ceiling [m]
-  double min_sigma_yaw_rad = 0.005;  ///< floor of the search sigma in yaw [rad] (0.29 deg)
-  double max_sigma_yaw_rad = 0.10;   ///< ceiling [rad] (5.7 deg)
-  double yaw_step_rad = 0.0025;      ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
-  int max_climb_steps = 30;          ///< hill climbing on the lattice after sampling
+  double spread_scale = 3.0;                ///< search sigma = spread_scale * the predicted pose's sigma
+  double min_sigma_xy_m = 0.10;             ///< floor of the search sigma in x and y [m]
+  double max_sigma_xy_m = 1.50;             ///< ceiling [m]
+  double min_sigma_yaw_rad = 0.005;         ///< floor of the search sigma in yaw [rad] (0.29 deg)
+  double max_sigma_yaw_rad = 0.10;          ///< ceiling [rad] (5.7 deg)
+  double yaw_step_rad = 0.0025;  ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
+  int max_climb_steps = 30;      ///< hill climbing on the lattice after sampling
   /// Climbs from the best samples lying apart (>3 cells or 10 yaw steps): one start alone can sit on the
   /// slope of a lesser peak (measured on a simulated scan: from a 0.18 m offset the best sample climbed to a
   /// peak 0.82 m away scoring 0.907 while the true one, 0.20 m from the prediction, scored 0.927).

@@ -66,7 +66,9 @@ struct Builder {
     add(StructureKind::kTreeTrunk, true, Material::kBark, {CylinderShape{{x, y}, r, 0.0, trunk_h}}, "trunk");
     const double cr = uniform(rng, 2.3, 3.3);
     add(StructureKind::kCanopy, false, Material::kFoliage,
-        {EllipsoidShape{{x + uniform(rng, -0.3, 0.3), y + uniform(rng, -0.3, 0.3)}, cr, trunk_h - 0.4,
+        {EllipsoidShape{{x + uniform(rng, -0.3, 0.3), y + uniform(rng, -0.3, 0.3)},
+                        cr,
+                        trunk_h - 0.4,
                         trunk_h + uniform(rng, 3.5, 5.0)}},
         "canopy");
   }
@@ -74,7 +76,8 @@ struct Builder {
     const double h = 6.5;
     add(StructureKind::kStreetLight, true, Material::kMetal,
         {CylinderShape{{x, y}, 0.09, 0.0, h},
-         BoxShape{{x + 0.6 * std::cos(arm_yaw), y + 0.6 * std::sin(arm_yaw)}, arm_yaw, 1.2, 0.3, h - 0.25, h}},
+         BoxShape{
+             {x + 0.6 * std::cos(arm_yaw), y + 0.6 * std::sin(arm_yaw)}, arm_yaw, 1.2, 0.3, h - 0.25, h}},
         "light");
   }
   void post(double x, double y, double r, double h) {
@@ -84,14 +87,19 @@ struct Builder {
     add(StructureKind::kKerb, false, Material::kConcrete, {aabb(x0, y0, x1, y1, 0.0, 0.14)}, "kerb");
   }
   void bush(double x, double y, double length, double width, double h) {
-    add(StructureKind::kBush, false, Material::kFoliage, {BoxShape{{x, y}, 0.0, length, width, 0.0, h}}, "bush");
+    add(StructureKind::kBush, false, Material::kFoliage, {BoxShape{{x, y}, 0.0, length, width, 0.0, h}},
+        "bush");
   }
   /// A row of `n` spaces side by side along +x starting at x0, long axis pointing `yaw` (+-pi/2).
   void row(const std::string& area, double x0, double y_center, int n, double yaw) {
     const int base = static_cast<int>(w.spaces.size());
     for (int i = 0; i < n; ++i)
-      w.spaces.push_back({fmt::format("{}-{:03d}", area, base + i + 1), area, {x0 + 1.25 + 2.5 * i, y_center}, yaw,
-                          5.0, 2.5});
+      w.spaces.push_back({fmt::format("{}-{:03d}", area, base + i + 1),
+                          area,
+                          {x0 + 1.25 + 2.5 * i, y_center},
+                          yaw,
+                          5.0,
+                          2.5});
   }
 };
 
@@ -139,7 +147,8 @@ World default_world() {
   for (int k = 0; k < 10; ++k) {
     const double x = 11.25 + 12.5 * k;
     b.tree(x, 9.1);
-    if (k < 9) b.bush(x + 6.25, 9.1, uniform(b.rng, 2.0, 4.0), 0.9, k % 3 == 0 ? 1.4 : uniform(b.rng, 0.5, 0.9));
+    if (k < 9)
+      b.bush(x + 6.25, 9.1, uniform(b.rng, 2.0, 4.0), 0.9, k % 3 == 0 ? 1.4 : uniform(b.rng, 0.5, 0.9));
   }
   for (int k = 0; k < 9; ++k) {
     const double x = 8.75 + 15.0 * k;
@@ -148,7 +157,8 @@ World default_world() {
   }
   // A hedge north of area B (foliage, changes with the seasons: not fixed).
   for (double x = 10.0; x < 120.0; x += 37.0)
-    b.add(StructureKind::kWall, false, Material::kFoliage, {aabb(x, 26.7, x + 34.0, 27.6, 0.0, 1.5)}, "hedge");
+    b.add(StructureKind::kWall, false, Material::kFoliage, {aabb(x, 26.7, x + 34.0, 27.6, 0.0, 1.5)},
+          "hedge");
   // Street lights along the alley and the roads, posts at the row ends and bollards on the sidewalk.
   for (const double x : {20.0, 50.0, 80.0, 110.0}) b.street_light(x, -9.7, kPi / 2);
   for (const double x : {26.0, 64.0, 102.0}) b.street_light(x, 8.6, -kPi / 2);
@@ -200,8 +210,8 @@ bool segments_cross(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
 
 double segment_segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
   if (segments_cross(a, b, c, d)) return 0.0;
-  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d), point_segment_distance(c, a, b),
-                   point_segment_distance(d, a, b)});
+  return std::min({point_segment_distance(a, c, d), point_segment_distance(b, c, d),
+                   point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
 }
 
 /// Convex polygon, counter-clockwise.
@@ -243,8 +253,10 @@ bool polygons_overlap(const Polygon& a, const Polygon& b, double tolerance) {
       const double n = std::hypot(q.x - p.x, q.y - p.y);
       const Vec2 ax{-(q.y - p.y) / n, (q.x - p.x) / n};
       double amin = 1e300, amax = -1e300, bmin = 1e300, bmax = -1e300;
-      for (const Vec2& v : a) amin = std::min(amin, v.x * ax.x + v.y * ax.y), amax = std::max(amax, v.x * ax.x + v.y * ax.y);
-      for (const Vec2& v : b) bmin = std::min(bmin, v.x * ax.x + v.y * ax.y), bmax = std::max(bmax, v.x * ax.x + v.y * ax.y);
+      for (const Vec2& v : a)
+        amin = std::min(amin, v.x * ax.x + v.y * ax.y), amax = std::max(amax, v.x * ax.x + v.y * ax.y);
+      for (const Vec2& v : b)
+        bmin = std::min(bmin, v.x * ax.x + v.y * ax.y), bmax = std::max(bmax, v.x * ax.x + v.y * ax.y);
       if (amax < bmin + tolerance || bmax < amin + tolerance) return false;
     }
   return true;
@@ -327,8 +339,8 @@ std::vector<RoutePoint> ideal_route(const RouteSpec& spec) {
     const int steps = std::max(1, static_cast<int>(std::ceil(std::abs(turn) / (2.0 * kPi / 180.0))));
     for (int k = 1; k <= steps; ++k) {
       const double phi = phi0 + turn * k / steps;
-      out.push_back({out.back().s + r * std::abs(turn) / steps, c.x + r * std::cos(phi), c.y + r * std::sin(phi),
-                     k <= steps / 2 ? i - 1 : i});
+      out.push_back({out.back().s + r * std::abs(turn) / steps, c.x + r * std::cos(phi),
+                     c.y + r * std::sin(phi), k <= steps / 2 ? i - 1 : i});
     }
   }
   line_to(p[n - 1], n - 2);
@@ -344,7 +356,9 @@ void check_world(const World& world, const WorldSource* source) {
     if (line > 0) throw InputError(fmt::format("{}:{}: {}", source->file, line, what));
     throw InputError(fmt::format("{}: {}", source->file, what));
   };
-  auto at_line = [&](int line) { return source && line > 0 ? fmt::format(" (line {})", line) : std::string(); };
+  auto at_line = [&](int line) {
+    return source && line > 0 ? fmt::format(" (line {})", line) : std::string();
+  };
   const int origin_line = source ? source->origin_line : 0;
   const int route_line = source ? source->route_line : 0;
   auto waypoint_line = [&](std::size_t i) {
@@ -394,9 +408,12 @@ void check_world(const World& world, const WorldSource* source) {
     const RouteStop& st = rs.stops[i];
     const int l = source && line_of(source->stop_lines, i) > 0 ? line_of(source->stop_lines, i) : route_line;
     if (!(st.s_m > 0.0 && st.s_m < route_length))
-      fail(l, fmt::format("route stop at s_m = {} is not on the route: s_m must be in (0, {:.1f}) m, the route's length",
-                          st.s_m, route_length));
-    if (!(st.duration_s >= 0.0)) fail(l, fmt::format("route stop at s_m = {}: duration_s must be >= 0", st.s_m));
+      fail(l,
+           fmt::format(
+               "route stop at s_m = {} is not on the route: s_m must be in (0, {:.1f}) m, the route's length",
+               st.s_m, route_length));
+    if (!(st.duration_s >= 0.0))
+      fail(l, fmt::format("route stop at s_m = {}: duration_s must be >= 0", st.s_m));
   }
 
   // Ids used once over every kind of item.
@@ -409,11 +426,14 @@ void check_world(const World& world, const WorldSource* source) {
     if (id.empty()) fail(line, fmt::format("{} with an empty id", kind));
     const auto [it, fresh] = ids.emplace(id, Owner{kind, line});
     if (!fresh)
-      fail(line, fmt::format("id '{}' is used twice: this {} and the {}{}", id, kind, it->second.kind,
-                             source && it->second.line > 0 ? fmt::format(" at line {}", it->second.line) : ""));
+      fail(line,
+           fmt::format("id '{}' is used twice: this {} and the {}{}", id, kind, it->second.kind,
+                       source && it->second.line > 0 ? fmt::format(" at line {}", it->second.line) : ""));
   };
-  for (std::size_t i = 0; i < world.spaces.size(); ++i) claim(world.spaces[i].id, "parking space", space_line(i));
-  for (std::size_t i = 0; i < world.structures.size(); ++i) claim(world.structures[i].id, "structure", structure_line(i));
+  for (std::size_t i = 0; i < world.spaces.size(); ++i)
+    claim(world.spaces[i].id, "parking space", space_line(i));
+  for (std::size_t i = 0; i < world.structures.size(); ++i)
+    claim(world.structures[i].id, "structure", structure_line(i));
   for (std::size_t i = 0; i < world.moving_paths.size(); ++i)
     claim(world.moving_paths[i].id, "moving path", path_line(i));
 
@@ -426,11 +446,14 @@ void check_world(const World& world, const WorldSource* source) {
       const bool ok = std::visit(
           [](const auto& v) {
             using T = std::decay_t<decltype(v)>;
-            if constexpr (std::is_same_v<T, BoxShape>) return v.length > 0 && v.width > 0 && v.z_max > v.z_min;
-            else return v.radius > 0 && v.z_max > v.z_min;
+            if constexpr (std::is_same_v<T, BoxShape>)
+              return v.length > 0 && v.width > 0 && v.z_max > v.z_min;
+            else
+              return v.radius > 0 && v.z_max > v.z_min;
           },
           shape);
-      if (!ok) fail(structure_line(i), fmt::format("structure '{}' has a shape with a non-positive size", s.id));
+      if (!ok)
+        fail(structure_line(i), fmt::format("structure '{}' has a shape with a non-positive size", s.id));
       ShapeFootprint f = footprint(shape);
       if (f.z_min < kWorldHeadroomM) obstacles[i].push_back(std::move(f));
     }
@@ -457,8 +480,8 @@ void check_world(const World& world, const WorldSource* source) {
         if (obstacles[i][k].overlaps(space_rects[j], 1e-3))
           fail(structure_line(i),
                fmt::format("structure '{}' ({}, {} shape {}, from z = {} m) is over parking space '{}'{}",
-                           world.structures[i].id, to_string(world.structures[i].kind), obstacles[i][k].type, k + 1,
-                           obstacles[i][k].z_min, world.spaces[j].id, at_line(space_line(j))));
+                           world.structures[i].id, to_string(world.structures[i].kind), obstacles[i][k].type,
+                           k + 1, obstacles[i][k].z_min, world.spaces[j].id, at_line(space_line(j))));
 
   // The car's corridor along the route line: clear of spaces and obstacles.
   const double half = kRouteHalfWidthM + rs.max_lateral_deviation_m;
@@ -470,18 +493,21 @@ void check_world(const World& world, const WorldSource* source) {
         closest = d, at = k;
     if (closest < half) {
       const std::size_t seg = smp[at + 1].segment;
-      fail(line, fmt::format("{} is on the route: {:.2f} m from the route line at s = {:.1f} m (route segment "
-                             "from waypoint {} to {}{}); the car needs {:.3f} m each side (half its width + {} m "
-                             "margin + max_lateral_deviation_m)",
-                             what, closest, 0.5 * (smp[at].s + smp[at + 1].s), seg + 1, seg + 2, at_line(waypoint_line(seg)), half,
-                             kRouteMarginM));
+      fail(line,
+           fmt::format("{} is on the route: {:.2f} m from the route line at s = {:.1f} m (route segment "
+                       "from waypoint {} to {}{}); the car needs {:.3f} m each side (half its width + {} m "
+                       "margin + max_lateral_deviation_m)",
+                       what, closest, 0.5 * (smp[at].s + smp[at + 1].s), seg + 1, seg + 2,
+                       at_line(waypoint_line(seg)), half, kRouteMarginM));
     }
   };
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  for (const RoutePoint& p : smp) x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+  for (const RoutePoint& p : smp)
+    x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
   auto far_from_path = [&](const Polygon& poly, Vec2 c, double r) {
     double px0 = c.x - r, py0 = c.y - r, px1 = c.x + r, py1 = c.y + r;
-    for (const Vec2& v : poly) px0 = std::min(px0, v.x), py0 = std::min(py0, v.y), px1 = std::max(px1, v.x), py1 = std::max(py1, v.y);
+    for (const Vec2& v : poly)
+      px0 = std::min(px0, v.x), py0 = std::min(py0, v.y), px1 = std::max(px1, v.x), py1 = std::max(py1, v.y);
     return px1 < x0 - half || px0 > x1 + half || py1 < y0 - half || py0 > y1 + half;
   };
   for (std::size_t i = 0; i < world.structures.size(); ++i)
@@ -494,15 +520,16 @@ void check_world(const World& world, const WorldSource* source) {
     }
   for (std::size_t j = 0; j < world.spaces.size(); ++j) {
     if (far_from_path(space_rects[j], world.spaces[j].center, 0.0)) continue;
-    check_corridor([&](Vec2 a, Vec2 b) { return segment_polygon_distance(a, b, space_rects[j]); }, space_line(j),
-                   fmt::format("parking space '{}'", world.spaces[j].id));
+    check_corridor([&](Vec2 a, Vec2 b) { return segment_polygon_distance(a, b, space_rects[j]); },
+                   space_line(j), fmt::format("parking space '{}'", world.spaces[j].id));
   }
 
   for (std::size_t i = 0; i < world.moving_paths.size(); ++i) {
     const MovingPath& p = world.moving_paths[i];
     if (p.points.size() < 2) fail(path_line(i), fmt::format("moving path '{}' needs >= 2 points", p.id));
     for (const Vec2& q : p.points)
-      if (!finite(q)) fail(path_line(i), fmt::format("moving path '{}' has a point that is not finite", p.id));
+      if (!finite(q))
+        fail(path_line(i), fmt::format("moving path '{}' has a point that is not finite", p.id));
   }
 }
 
@@ -521,9 +548,11 @@ std::vector<Primitive> structure_primitives(const World& world) {
               out.push_back(Primitive::box(v.center.x, v.center.y, v.yaw, v.length, v.width, v.z_min, v.z_max,
                                            s.material, id));
             else if constexpr (std::is_same_v<T, CylinderShape>)
-              out.push_back(Primitive::cylinder(v.center.x, v.center.y, v.radius, v.z_min, v.z_max, s.material, id));
+              out.push_back(
+                  Primitive::cylinder(v.center.x, v.center.y, v.radius, v.z_min, v.z_max, s.material, id));
             else
-              out.push_back(Primitive::ellipsoid(v.center.x, v.center.y, v.radius, v.z_min, v.z_max, s.material, id));
+              out.push_back(
+                  Primitive::ellipsoid(v.center.x, v.center.y, v.radius, v.z_min, v.z_max, s.material, id));
           },
           shape);
     }

@@ -85,19 +85,23 @@ struct Reader {
 };
 
 bool default_fixed(StructureKind k) {
-  return k == StructureKind::kBuilding || k == StructureKind::kTreeTrunk || k == StructureKind::kStreetLight ||
-         k == StructureKind::kPost;
+  return k == StructureKind::kBuilding || k == StructureKind::kTreeTrunk ||
+         k == StructureKind::kStreetLight || k == StructureKind::kPost;
 }
 
 Material default_material(StructureKind k) {
   switch (k) {
-    case StructureKind::kTreeTrunk: return Material::kBark;
+    case StructureKind::kTreeTrunk:
+      return Material::kBark;
     case StructureKind::kCanopy:
     case StructureKind::kBush:
-    case StructureKind::kWall: return Material::kFoliage;
+    case StructureKind::kWall:
+      return Material::kFoliage;
     case StructureKind::kStreetLight:
-    case StructureKind::kPost: return Material::kMetal;
-    default: return Material::kConcrete;
+    case StructureKind::kPost:
+      return Material::kMetal;
+    default:
+      return Material::kConcrete;
   }
 }
 
@@ -115,22 +119,29 @@ World read_world_yaml(const std::filesystem::path& path) {
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}:{}: {}", r.file, e.mark.line + 1, e.msg));
   }
-  if (!root.IsMap()) throw InputError(fmt::format("{}: not a world file (expected a map with format: perennial-world)", r.file));
-  r.keys(root, {"format", "version", "name", "origin", "route", "parking_rows", "parking_spaces", "structures", "moving_paths"},
+  if (!root.IsMap())
+    throw InputError(
+        fmt::format("{}: not a world file (expected a map with format: perennial-world)", r.file));
+  r.keys(root,
+         {"format", "version", "name", "origin", "route", "parking_rows", "parking_spaces", "structures",
+          "moving_paths"},
          "the world file");
-  if (r.get<std::string>(root, "format") != "perennial-world") r.fail(root["format"], "'format' must be perennial-world");
+  if (r.get<std::string>(root, "format") != "perennial-world")
+    r.fail(root["format"], "'format' must be perennial-world");
   if (r.get<int>(root, "version") != 1) r.fail(root["version"], "unsupported 'version' (expected 1)");
   World w;
   w.name = r.get_or<std::string>(root, "name", "unnamed lot");
   if (const YAML::Node o = root["origin"]) {
     r.keys(o, {"latitude_deg", "longitude_deg", "altitude_m"}, "origin");
-    w.origin = {r.get<double>(o, "latitude_deg"), r.get<double>(o, "longitude_deg"), r.get<double>(o, "altitude_m")};
+    w.origin = {r.get<double>(o, "latitude_deg"), r.get<double>(o, "longitude_deg"),
+                r.get<double>(o, "altitude_m")};
     src.origin_line = Reader::line(o);
   }
   const YAML::Node route = root["route"];
   if (!route) r.fail(root, "missing key 'route'");
-  r.keys(route, {"waypoints", "corner_radius_m", "cruise_speed_mps", "max_lateral_accel_mps2", "max_accel_mps2",
-                 "max_decel_mps2", "start_standstill_s", "end_standstill_s", "stops", "max_lateral_deviation_m"},
+  r.keys(route,
+         {"waypoints", "corner_radius_m", "cruise_speed_mps", "max_lateral_accel_mps2", "max_accel_mps2",
+          "max_decel_mps2", "start_standstill_s", "end_standstill_s", "stops", "max_lateral_deviation_m"},
          "route");
   src.route_line = Reader::line(route);
   const YAML::Node wps = route["waypoints"];
@@ -154,7 +165,9 @@ World read_world_yaml(const std::filesystem::path& path) {
     src.stop_lines.push_back(Reader::line(s));
   }
   for (const auto& row : r.list(root, "parking_rows")) {
-    r.keys(row, {"area", "id_prefix", "first_center", "direction_deg", "count", "yaw_deg", "length_m", "width_m", "pitch_m"},
+    r.keys(row,
+           {"area", "id_prefix", "first_center", "direction_deg", "count", "yaw_deg", "length_m", "width_m",
+            "pitch_m"},
            "a parking row");
     const std::string area = r.get<std::string>(row, "area");
     const std::string prefix = r.get_or<std::string>(row, "id_prefix", area);
@@ -167,15 +180,20 @@ World read_world_yaml(const std::filesystem::path& path) {
     const double pitch = r.get_or(row, "pitch_m", wid);
     const std::size_t base = w.spaces.size();
     for (int k = 0; k < count; ++k) {
-      w.spaces.push_back({fmt::format("{}-{:03d}", prefix, base + static_cast<std::size_t>(k) + 1), area,
-                          {first.x + k * pitch * std::cos(dir), first.y + k * pitch * std::sin(dir)}, yaw, len, wid});
+      w.spaces.push_back({fmt::format("{}-{:03d}", prefix, base + static_cast<std::size_t>(k) + 1),
+                          area,
+                          {first.x + k * pitch * std::cos(dir), first.y + k * pitch * std::sin(dir)},
+                          yaw,
+                          len,
+                          wid});
       src.space_lines.push_back(Reader::line(row));
     }
   }
   for (const auto& s : r.list(root, "parking_spaces")) {
     r.keys(s, {"id", "area", "center", "yaw_deg", "length_m", "width_m"}, "a parking space");
-    w.spaces.push_back({r.get<std::string>(s, "id"), r.get_or<std::string>(s, "area", "A"), r.point_key(s, "center"),
-                        r.get<double>(s, "yaw_deg") * kDeg, r.get_or(s, "length_m", 5.0), r.get_or(s, "width_m", 2.5)});
+    w.spaces.push_back({r.get<std::string>(s, "id"), r.get_or<std::string>(s, "area", "A"),
+                        r.point_key(s, "center"), r.get<double>(s, "yaw_deg") * kDeg,
+                        r.get_or(s, "length_m", 5.0), r.get_or(s, "width_m", 2.5)});
     src.space_lines.push_back(Reader::line(s));
   }
   int counter = 0;
@@ -184,21 +202,24 @@ World read_world_yaml(const std::filesystem::path& path) {
     Structure st;
     try {
       st.kind = structure_kind_from_string(r.get<std::string>(s, "kind"));
-      st.material = s["material"] ? material_from_string(r.get<std::string>(s, "material")) : default_material(st.kind);
+      st.material =
+          s["material"] ? material_from_string(r.get<std::string>(s, "material")) : default_material(st.kind);
     } catch (const OptionsError& e) {
       r.fail(s, e.what());
     }
     st.id = r.get_or<std::string>(s, "id", fmt::format("{}-{:03d}", to_string(st.kind), ++counter));
     st.fixed = r.get_or(s, "fixed", default_fixed(st.kind));
     const YAML::Node shapes = s["shapes"];
-    if (!shapes || !shapes.IsSequence() || shapes.size() == 0) r.fail(s, "a structure needs a list of 'shapes'");
+    if (!shapes || !shapes.IsSequence() || shapes.size() == 0)
+      r.fail(s, "a structure needs a list of 'shapes'");
     for (const auto& sh : shapes) {
       if (!sh.IsMap()) r.fail(sh, "a shape must be a map of keys");
       const std::string type = r.get<std::string>(sh, "type");
       if (type == "box")
         r.keys(sh, {"type", "center", "yaw_deg", "length_m", "width_m", "z_min_m", "z_max_m"}, "a box shape");
       else if (type == "cylinder" || type == "ellipsoid")
-        r.keys(sh, {"type", "center", "radius_m", "z_min_m", "z_max_m"}, type == "cylinder" ? "a cylinder shape" : "an ellipsoid shape");
+        r.keys(sh, {"type", "center", "radius_m", "z_min_m", "z_max_m"},
+               type == "cylinder" ? "a cylinder shape" : "an ellipsoid shape");
       else
         r.fail(sh, fmt::format("unknown shape type '{}' (box, cylinder, ellipsoid)", type));
       const Vec2 c = r.point_key(sh, "center");
@@ -219,7 +240,8 @@ World read_world_yaml(const std::filesystem::path& path) {
     MovingPath mp;
     mp.id = r.get<std::string>(p, "id");
     const std::string kind = r.get<std::string>(p, "kind");
-    if (kind != "pedestrian" && kind != "car_loop") r.fail(p, "moving path 'kind' must be pedestrian or car_loop");
+    if (kind != "pedestrian" && kind != "car_loop")
+      r.fail(p, "moving path 'kind' must be pedestrian or car_loop");
     mp.pedestrian = kind == "pedestrian";
     const YAML::Node pts = p["points"];
     if (!pts || !pts.IsSequence()) r.fail(p, "moving path needs 'points'");
@@ -234,7 +256,8 @@ World read_world_yaml(const std::filesystem::path& path) {
 void write_world_yaml(const World& w, const std::filesystem::path& file) {
   YAML::Emitter out;
   out.SetDoublePrecision(9);
-  out << YAML::Comment("perennial world file (docs/world-format.md). Local ENU frame of 'origin' [m]: x east, y north.");
+  out << YAML::Comment(
+      "perennial world file (docs/world-format.md). Local ENU frame of 'origin' [m]: x east, y north.");
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "perennial-world";
   out << YAML::Key << "version" << YAML::Value << 1;
@@ -258,16 +281,18 @@ void write_world_yaml(const World& w, const std::filesystem::path& file) {
   out << YAML::Key << "max_lateral_deviation_m" << YAML::Value << rs.max_lateral_deviation_m;
   out << YAML::Key << "stops" << YAML::Value << YAML::BeginSeq;
   for (const RouteStop& s : rs.stops)
-    out << YAML::Flow << YAML::BeginMap << YAML::Key << "s_m" << YAML::Value << s.s_m << YAML::Key << "duration_s"
-        << YAML::Value << s.duration_s << YAML::EndMap;
+    out << YAML::Flow << YAML::BeginMap << YAML::Key << "s_m" << YAML::Value << s.s_m << YAML::Key
+        << "duration_s" << YAML::Value << s.duration_s << YAML::EndMap;
   out << YAML::EndSeq << YAML::EndMap;
   out << YAML::Key << "parking_spaces" << YAML::Value << YAML::BeginSeq;
   for (const ParkingSpace& s : w.spaces) {
     out << YAML::Flow << YAML::BeginMap;
     out << YAML::Key << "id" << YAML::Value << s.id << YAML::Key << "area" << YAML::Value << s.area;
-    out << YAML::Key << "center" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.center.x << s.center.y << YAML::EndSeq;
+    out << YAML::Key << "center" << YAML::Value << YAML::Flow << YAML::BeginSeq << s.center.x << s.center.y
+        << YAML::EndSeq;
     out << YAML::Key << "yaw_deg" << YAML::Value << s.yaw / kDeg;
-    out << YAML::Key << "length_m" << YAML::Value << s.length << YAML::Key << "width_m" << YAML::Value << s.width;
+    out << YAML::Key << "length_m" << YAML::Value << s.length << YAML::Key << "width_m" << YAML::Value
+        << s.width;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -284,17 +309,21 @@ void write_world_yaml(const World& w, const std::filesystem::path& file) {
       std::visit(
           [&](const auto& v) {
             using T = std::decay_t<decltype(v)>;
-            const char* type = std::is_same_v<T, BoxShape> ? "box" : std::is_same_v<T, CylinderShape> ? "cylinder" : "ellipsoid";
+            const char* type = std::is_same_v<T, BoxShape>        ? "box"
+                               : std::is_same_v<T, CylinderShape> ? "cylinder"
+                                                                  : "ellipsoid";
             out << YAML::Key << "type" << YAML::Value << type;
-            out << YAML::Key << "center" << YAML::Value << YAML::Flow << YAML::BeginSeq << v.center.x << v.center.y
-                << YAML::EndSeq;
+            out << YAML::Key << "center" << YAML::Value << YAML::Flow << YAML::BeginSeq << v.center.x
+                << v.center.y << YAML::EndSeq;
             if constexpr (std::is_same_v<T, BoxShape>) {
               out << YAML::Key << "yaw_deg" << YAML::Value << v.yaw / kDeg;
-              out << YAML::Key << "length_m" << YAML::Value << v.length << YAML::Key << "width_m" << YAML::Value << v.width;
+              out << YAML::Key << "length_m" << YAML::Value << v.length << YAML::Key << "width_m"
+                  << YAML::Value << v.width;
             } else {
               out << YAML::Key << "radius_m" << YAML::Value << v.radius;
             }
-            out << YAML::Key << "z_min_m" << YAML::Value << v.z_min << YAML::Key << "z_max_m" << YAML::Value << v.z_max;
+            out << YAML::Key << "z_min_m" << YAML::Value << v.z_min << YAML::Key << "z_max_m" << YAML::Value
+                << v.z_max;
           },
           shape);
       out << YAML::EndMap;
@@ -330,7 +359,8 @@ void write_fixed_structures_geojson(const World& world, const std::filesystem::p
     const Footprint& f = fps[i];
     for (const Structure& s : world.structures)
       if (s.id == f.id)
-        for (const Shape& sh : s.shapes) z_top = std::max(z_top, std::visit([](const auto& v) { return v.z_max; }, sh));
+        for (const Shape& sh : s.shapes)
+          z_top = std::max(z_top, std::visit([](const auto& v) { return v.z_max; }, sh));
     std::string geometry;
     if (f.circle) {
       geometry = fmt::format("{{\"type\": \"Point\", \"coordinates\": {}}}", lonlat(f.center));
@@ -340,11 +370,11 @@ void write_fixed_structures_geojson(const World& world, const std::filesystem::p
       ring += lonlat(f.polygon.front());
       geometry = fmt::format("{{\"type\": \"Polygon\", \"coordinates\": [[{}]]}}", ring);
     }
-    std::string props = fmt::format("\"id\": \"{}\", \"kind\": \"{}\", \"fixed\": true, \"z_max_m\": {:.3f}", f.id,
-                                     f.kind, z_top);
+    std::string props = fmt::format("\"id\": \"{}\", \"kind\": \"{}\", \"fixed\": true, \"z_max_m\": {:.3f}",
+                                    f.id, f.kind, z_top);
     if (f.circle) props += fmt::format(", \"radius_m\": {:.3f}", f.radius);
-    js += fmt::format("{{\"type\": \"Feature\", \"properties\": {{{}}}, \"geometry\": {}}}{}\n", props, geometry,
-                      i + 1 < fps.size() ? "," : "");
+    js += fmt::format("{{\"type\": \"Feature\", \"properties\": {{{}}}, \"geometry\": {}}}{}\n", props,
+                      geometry, i + 1 < fps.size() ? "," : "");
     z_top = 0.0;
   }
   js += "]\n}\n";

@@ -12,8 +12,8 @@ class TempDir {
  public:
   TempDir() {
     const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
-    path_ = std::filesystem::temp_directory_path() / ("perennial_recording_" + std::to_string(::getpid()) + "_" +
-                                                      test->test_suite_name() + "_" + test->name());
+    path_ = std::filesystem::temp_directory_path() / ("perennial_recording_" + std::to_string(::getpid()) +
+                                                      "_" + test->test_suite_name() + "_" + test->name());
     std::filesystem::remove_all(path_);
     std::filesystem::create_directories(path_);
   }

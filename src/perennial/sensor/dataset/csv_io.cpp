@@ -29,7 +29,8 @@ std::optional<std::string> parse_row(std::string_view line, std::array<double, N
   std::size_t pos = 0;
   while (true) {
     const std::size_t comma = line.find(',', pos);
-    const std::string_view field = trim(line.substr(pos, comma == std::string_view::npos ? line.npos : comma - pos));
+    const std::string_view field =
+        trim(line.substr(pos, comma == std::string_view::npos ? line.npos : comma - pos));
     if (column >= N) return fmt::format("expected {} columns, got more", N);
     double value = 0.0;
     const auto [ptr, ec] = std::from_chars(field.data(), field.data() + field.size(), value);
@@ -46,8 +47,8 @@ std::optional<std::string> parse_row(std::string_view line, std::array<double, N
 
 /// Reads a CSV of N numeric columns; `make` turns a row into a T or returns an error message.
 template <typename T, std::size_t N, typename Make>
-std::vector<T> read_csv(const std::filesystem::path& file, std::string_view header, const CsvReadOptions& options,
-                        CsvReadReport* report, Make make) {
+std::vector<T> read_csv(const std::filesystem::path& file, std::string_view header,
+                        const CsvReadOptions& options, CsvReadReport* report, Make make) {
   io::require_regular_file(file, "CSV file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
@@ -64,7 +65,8 @@ std::vector<T> read_csv(const std::filesystem::path& file, std::string_view head
     if (text.empty() || text.front() == '#') continue;
     if (!header_seen) {
       if (text != header)
-        throw InputError(fmt::format("{}:{}: bad header '{}', expected '{}'", file.string(), line_no, text, header));
+        throw InputError(
+            fmt::format("{}:{}: bad header '{}', expected '{}'", file.string(), line_no, text, header));
       header_seen = true;
       continue;
     }
@@ -83,7 +85,8 @@ std::vector<T> read_csv(const std::filesystem::path& file, std::string_view head
     last_stamp = values[0];
     rows.push_back(row);
   }
-  if (!header_seen) throw InputError(fmt::format("{}: empty file, expected header '{}'", file.string(), header));
+  if (!header_seen)
+    throw InputError(fmt::format("{}: empty file, expected header '{}'", file.string(), header));
   rep.rows_read = rows.size();
   return rows;
 }
@@ -114,34 +117,38 @@ struct CsvWriter {
 
 }  // namespace
 
-std::vector<WheelSpeeds> read_wheel_speeds_csv(const std::filesystem::path& file, const CsvReadOptions& options,
-                                               CsvReadReport* report) {
-  return read_csv<WheelSpeeds, 5>(file, kWheelSpeedsHeader, options, report,
-                                  [](const std::array<double, 5>& v, WheelSpeeds& r) -> std::optional<std::string> {
-                                    r = {v[0], v[1], v[2], v[3], v[4]};
-                                    return std::nullopt;
-                                  });
+std::vector<WheelSpeeds> read_wheel_speeds_csv(const std::filesystem::path& file,
+                                               const CsvReadOptions& options, CsvReadReport* report) {
+  return read_csv<WheelSpeeds, 5>(
+      file, kWheelSpeedsHeader, options, report,
+      [](const std::array<double, 5>& v, WheelSpeeds& r) -> std::optional<std::string> {
+        r = {v[0], v[1], v[2], v[3], v[4]};
+        return std::nullopt;
+      });
 }
 
 std::vector<ImuSample> read_imu_csv(const std::filesystem::path& file, const CsvReadOptions& options,
                                     CsvReadReport* report) {
-  return read_csv<ImuSample, 4>(file, kImuHeader, options, report,
-                                [](const std::array<double, 4>& v, ImuSample& r) -> std::optional<std::string> {
-                                  r = {v[0], v[1], v[2], v[3]};
-                                  return std::nullopt;
-                                });
+  return read_csv<ImuSample, 4>(
+      file, kImuHeader, options, report,
+      [](const std::array<double, 4>& v, ImuSample& r) -> std::optional<std::string> {
+        r = {v[0], v[1], v[2], v[3]};
+        return std::nullopt;
+      });
 }
 
 std::vector<GpsFix> read_gps_csv(const std::filesystem::path& file, const CsvReadOptions& options,
                                  CsvReadReport* report) {
   return read_csv<GpsFix, 8>(
-      file, kGpsHeader, options, report, [](const std::array<double, 8>& v, GpsFix& r) -> std::optional<std::string> {
+      file, kGpsHeader, options, report,
+      [](const std::array<double, 8>& v, GpsFix& r) -> std::optional<std::string> {
         if (v[1] < -90.0 || v[1] > 90.0) return fmt::format("latitude {} out of [-90, 90]", v[1]);
         if (v[2] < -180.0 || v[2] > 180.0) return fmt::format("longitude {} out of [-180, 180]", v[2]);
         if (v[4] < 0.0 || v[5] < 0.0 || v[6] < 0.0) return std::string("negative sigma");
         const double q = v[7];
         if (q != 0.0 && q != 1.0 && q != 2.0 && q != 4.0 && q != 5.0)
-          return fmt::format("quality {} is not one of 0 (none), 1 (single), 2 (dgps), 4 (rtk fixed), 5 (rtk float)", q);
+          return fmt::format(
+              "quality {} is not one of 0 (none), 1 (single), 2 (dgps), 4 (rtk fixed), 5 (rtk float)", q);
         r = {v[0], v[1], v[2], v[3], v[4], v[5], v[6], static_cast<GpsFix::Quality>(static_cast<int>(q))};
         return std::nullopt;
       });
@@ -160,15 +167,16 @@ void write_wheel_speeds_csv(const std::filesystem::path& file, const std::vector
   CsvWriter w(file);
   w.line(kWheelSpeedsHeader);
   for (const auto& r : rows)
-    w.line(fmt::format("{:.6f},{:.5f},{:.5f},{:.5f},{:.5f}", r.stamp, r.front_left, r.front_right, r.rear_left,
-                       r.rear_right));
+    w.line(fmt::format("{:.6f},{:.5f},{:.5f},{:.5f},{:.5f}", r.stamp, r.front_left, r.front_right,
+                       r.rear_left, r.rear_right));
   w.finish();
 }
 
 void write_imu_csv(const std::filesystem::path& file, const std::vector<ImuSample>& rows) {
   CsvWriter w(file);
   w.line(kImuHeader);
-  for (const auto& r : rows) w.line(fmt::format("{:.6f},{:.8f},{:.8f},{:.8f}", r.stamp, r.gyro_x, r.gyro_y, r.gyro_z));
+  for (const auto& r : rows)
+    w.line(fmt::format("{:.6f},{:.8f},{:.8f},{:.8f}", r.stamp, r.gyro_x, r.gyro_y, r.gyro_z));
   w.finish();
 }
 
@@ -186,8 +194,8 @@ void write_true_pose_csv(const std::filesystem::path& file, const std::vector<Tr
   CsvWriter w(file);
   w.line(kTruePoseHeader);
   for (const auto& r : rows)
-    w.line(fmt::format("{:.6f},{:.5f},{:.5f},{:.5f},{:.7f},{:.7f},{:.7f}", r.stamp, r.x, r.y, r.z, r.roll, r.pitch,
-                       r.yaw));
+    w.line(fmt::format("{:.6f},{:.5f},{:.5f},{:.5f},{:.7f},{:.7f},{:.7f}", r.stamp, r.x, r.y, r.z, r.roll,
+                       r.pitch, r.yaw));
   w.finish();
 }
 

@@ -28,7 +28,8 @@ struct Reader {
     try {
       T value = n.as<T>();
       if constexpr (std::is_floating_point_v<T>) {
-        if (!std::isfinite(value)) throw InputError(fmt::format("{}: key '{}{}' is not finite", file, where, key));
+        if (!std::isfinite(value))
+          throw InputError(fmt::format("{}: key '{}{}' is not finite", file, where, key));
       }
       return value;
     } catch (const YAML::Exception& e) {
@@ -38,8 +39,8 @@ struct Reader {
   Extrinsics extrinsics(const YAML::Node& node, const std::string& key) const {
     const YAML::Node n = child(node, key, "");
     const std::string w = key + ".";
-    return {get<double>(n, "x_m", w),        get<double>(n, "y_m", w),         get<double>(n, "z_m", w),
-            get<double>(n, "roll_rad", w),   get<double>(n, "pitch_rad", w),   get<double>(n, "yaw_rad", w)};
+    return {get<double>(n, "x_m", w),      get<double>(n, "y_m", w),       get<double>(n, "z_m", w),
+            get<double>(n, "roll_rad", w), get<double>(n, "pitch_rad", w), get<double>(n, "yaw_rad", w)};
   }
 };
 
@@ -79,13 +80,15 @@ DayDataset load_day_dataset(const std::filesystem::path& dir) {
     throw InputError(fmt::format("{}: end_time_unix_s is before start_time_unix_s", r.file));
   d.simulated = root["simulated"] ? r.get<bool>(root, "simulated") : false;
   const YAML::Node geo = r.child(root, "georeference", "");
-  d.origin = {r.get<double>(geo, "latitude_deg", "georeference."), r.get<double>(geo, "longitude_deg", "georeference."),
+  d.origin = {r.get<double>(geo, "latitude_deg", "georeference."),
+              r.get<double>(geo, "longitude_deg", "georeference."),
               r.get<double>(geo, "altitude_m", "georeference.")};
   const YAML::Node cal = r.child(root, "calibration", "");
   d.T_car_lidar = r.extrinsics(cal, "T_car_lidar");
   d.T_car_imu = r.extrinsics(cal, "T_car_imu");
   const YAML::Node ant = r.child(cal, "gps_antenna_car", "calibration.");
-  d.gps_antenna_car_m = {r.get<double>(ant, "x_m", "gps_antenna_car."), r.get<double>(ant, "y_m", "gps_antenna_car."),
+  d.gps_antenna_car_m = {r.get<double>(ant, "x_m", "gps_antenna_car."),
+                         r.get<double>(ant, "y_m", "gps_antenna_car."),
                          r.get<double>(ant, "z_m", "gps_antenna_car.")};
   const YAML::Node veh = r.child(root, "vehicle", "");
   const std::string vw = "vehicle.";
@@ -143,7 +146,9 @@ void write_day_dataset(const DayDataset& d) {
   out << YAML::Key << "longitude_deg" << YAML::Value << d.origin.longitude_deg;
   out << YAML::Key << "altitude_m" << YAML::Value << d.origin.altitude_m << YAML::EndMap;
   out << YAML::Key << "calibration"
-      << YAML::Comment("car frame: rear-axle centre on the ground, x forward, y left, z up; R = Rz(yaw) Ry(pitch) Rx(roll)");
+      << YAML::Comment(
+             "car frame: rear-axle centre on the ground, x forward, y left, z up; R = Rz(yaw) Ry(pitch) "
+             "Rx(roll)");
   out << YAML::Value << YAML::BeginMap;
   emit_extrinsics(out, "T_car_lidar", d.T_car_lidar);
   emit_extrinsics(out, "T_car_imu", d.T_car_imu);
@@ -173,7 +178,9 @@ void write_day_dataset(const DayDataset& d) {
   out << YAML::Key << "gps_sigma_vertical_m" << YAML::Value << s.gps_sigma_vertical_m;
   out << YAML::Key << "lidar_range_noise_m" << YAML::Value << s.lidar_range_noise_m;
   out << YAML::Key << "lidar_max_range_m" << YAML::Value << s.lidar_max_range_m << YAML::EndMap;
-  auto rel = [&](const std::filesystem::path& p) { return p.lexically_relative(d.directory).generic_string(); };
+  auto rel = [&](const std::filesystem::path& p) {
+    return p.lexically_relative(d.directory).generic_string();
+  };
   out << YAML::Key << "files" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "lidar_pcap" << YAML::Value << rel(d.files.lidar_pcap);
   out << YAML::Key << "wheel_speeds" << YAML::Value << rel(d.files.wheel_speeds);

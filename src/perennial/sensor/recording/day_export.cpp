@@ -67,9 +67,9 @@ PointCloud2 point_cloud(const LidarRevolution& rev, double stamp) {
   pc.header.frame_id = "velodyne";
   pc.height = 1;
   pc.width = static_cast<std::uint32_t>(rev.points.size());
-  pc.fields = {{"x", 0, PointField::kFloat32, 1},         {"y", 4, PointField::kFloat32, 1},
-               {"z", 8, PointField::kFloat32, 1},         {"intensity", 12, PointField::kFloat32, 1},
-               {"ring", 16, PointField::kUint16, 1},      {"time", 18, PointField::kFloat32, 1}};
+  pc.fields = {{"x", 0, PointField::kFloat32, 1},    {"y", 4, PointField::kFloat32, 1},
+               {"z", 8, PointField::kFloat32, 1},    {"intensity", 12, PointField::kFloat32, 1},
+               {"ring", 16, PointField::kUint16, 1}, {"time", 18, PointField::kFloat32, 1}};
   pc.point_step = 22;
   pc.row_step = pc.point_step * pc.width;
   pc.is_dense = true;
@@ -96,7 +96,8 @@ DayExportReport export_day_folder(const std::filesystem::path& day_dir, const st
                                   const DayExportOptions& options) {
   const std::string ext = out.extension().string();
   if (ext != ".bag" && ext != ".mcap")
-    throw OptionsError(fmt::format("{}: the recording to write must be a .bag (ROS 1) or an .mcap (ROS 2) file", out.string()));
+    throw OptionsError(fmt::format(
+        "{}: the recording to write must be a .bag (ROS 1) or an .mcap (ROS 2) file", out.string()));
   const DayDataset day = load_day_dataset(day_dir);
   const DayRecordings rec = load_day_recordings(day);
   std::unique_ptr<MessageLogWriter> writer = ext == ".bag" ? create_ros1_bag(out) : create_mcap(out);
@@ -104,8 +105,9 @@ DayExportReport export_day_folder(const std::filesystem::path& day_dir, const st
   DayExportReport report;
 
   const bool packets = options.lidar == LidarExport::kPackets;
-  const std::size_t lidar_topic = writer->add_topic(
-      packets ? TopicToWrite{"/velodyne_packets", types::kVelodyneScan} : TopicToWrite{"/velodyne_points", types::kPointCloud2});
+  const std::size_t lidar_topic =
+      writer->add_topic(packets ? TopicToWrite{"/velodyne_packets", types::kVelodyneScan}
+                                : TopicToWrite{"/velodyne_points", types::kPointCloud2});
   const std::size_t odom_topic = writer->add_topic({"/odom", types::kOdometry});
   const std::size_t imu_topic = writer->add_topic({"/imu/data", types::kImu});
   const std::size_t gnss_topic = writer->add_topic({"/gps/fix", types::kNavSatFix});
@@ -119,8 +121,10 @@ DayExportReport export_day_folder(const std::filesystem::path& day_dir, const st
   const double t0 = day.start_time_unix_s;
   {
     TFMessage tf;
-    tf.transforms = {transform("velodyne", day.T_car_lidar, t0), transform("imu_link", day.T_car_imu, t0),
-                     transform("gps", {day.gps_antenna_car_m.x, day.gps_antenna_car_m.y, day.gps_antenna_car_m.z, 0, 0, 0}, t0)};
+    tf.transforms = {
+        transform("velodyne", day.T_car_lidar, t0), transform("imu_link", day.T_car_imu, t0),
+        transform("gps", {day.gps_antenna_car_m.x, day.gps_antenna_car_m.y, day.gps_antenna_car_m.z, 0, 0, 0},
+                  t0)};
     pending.push_back({t0, tf_topic, encode(tf, ser)});
     NavSatFix origin;  // the local frame of /odom's and /ground_truth's poses
     origin.header.stamp = Time::from_seconds(t0);
@@ -175,7 +179,8 @@ DayExportReport export_day_folder(const std::filesystem::path& day_dir, const st
     f.latitude = g.latitude_deg;
     f.longitude = g.longitude_deg;
     f.altitude = g.altitude_m;
-    f.position_covariance = {g.sigma_east_m * g.sigma_east_m, 0, 0, 0, g.sigma_north_m * g.sigma_north_m, 0, 0, 0,
+    f.position_covariance = {g.sigma_east_m * g.sigma_east_m,   0, 0, 0,
+                             g.sigma_north_m * g.sigma_north_m, 0, 0, 0,
                              g.sigma_up_m * g.sigma_up_m};
     f.position_covariance_type = 2;  // diagonal known
     pending.push_back({g.stamp, gnss_topic, encode(f, ser)});
@@ -193,7 +198,8 @@ DayExportReport export_day_folder(const std::filesystem::path& day_dir, const st
     pending.push_back({p.stamp, truth_topic, encode(o, ser)});
     ++report.truth;
   }
-  std::stable_sort(pending.begin(), pending.end(), [](const Pending& a, const Pending& b) { return a.stamp < b.stamp; });
+  std::stable_sort(pending.begin(), pending.end(),
+                   [](const Pending& a, const Pending& b) { return a.stamp < b.stamp; });
   std::size_t next = 0;
   const auto write_until = [&](double stamp) {
     for (; next < pending.size() && pending[next].stamp <= stamp; ++next)
@@ -235,7 +241,8 @@ DayExportReport export_day_folder(const std::filesystem::path& day_dir, const st
     Vlp16PcapReader reader(day.files.lidar_pcap);
     while (auto rev = reader.next()) {
       if (rev->points.empty()) continue;
-      const double stamp = rev->points.front().time;  // the Velodyne driver's: times count from the first point
+      const double stamp =
+          rev->points.front().time;  // the Velodyne driver's: times count from the first point
       PointCloud2 pc = point_cloud(*rev, stamp);
       pc.header.seq = scan_seq++;
       write_until(stamp);

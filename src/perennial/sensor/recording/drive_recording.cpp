@@ -31,9 +31,9 @@ DriveRecording open_day_folder(const std::filesystem::path& dir, const Recording
   r.sensors = day.sensors;
   r.streams = load_day_recordings(day);
   r.pcap = day.files.lidar_pcap;
-  r.read_revolutions = [pcap = day.files.lidar_pcap](const Vlp16PcapOptions& decode,
-                                                     const std::function<void(LidarRevolution&&)>& on_revolution,
-                                                     LidarStats* stats) {
+  r.read_revolutions = [pcap = day.files.lidar_pcap](
+                           const Vlp16PcapOptions& decode,
+                           const std::function<void(LidarRevolution &&)>& on_revolution, LidarStats* stats) {
     Vlp16PcapReader reader(pcap, decode);
     while (auto rev = reader.next()) on_revolution(std::move(*rev));
     if (stats != nullptr) {
@@ -52,8 +52,8 @@ DriveRecording open_day_folder(const std::filesystem::path& dir, const Recording
 
 Georeference DriveRecording::georeference() const {
   if (!origin)
-    throw InputError(fmt::format("{}: no georeference: the recording has no usable GNSS fix and none was given",
-                                 path.string()));
+    throw InputError(fmt::format(
+        "{}: no georeference: the recording has no usable GNSS fix and none was given", path.string()));
   return Georeference(*origin);
 }
 
@@ -68,10 +68,12 @@ DriveRecording open_drive_recording(const std::filesystem::path& path, const Rec
   if (std::filesystem::is_directory(path)) {
     if (!std::filesystem::exists(path / "dataset.yaml"))
       throw InputError(fmt::format(
-          "{}: a folder with neither dataset.yaml (a day folder) nor metadata.yaml (a rosbag2 bag)", path.string()));
+          "{}: a folder with neither dataset.yaml (a day folder) nor metadata.yaml (a rosbag2 bag)",
+          path.string()));
     return open_day_folder(path, options);
   }
-  if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such file or folder", path.string()));
+  if (!std::filesystem::exists(path))
+    throw InputError(fmt::format("{}: no such file or folder", path.string()));
   throw InputError(fmt::format(
       "{}: not a drive perennial reads (a day folder, .bag, .db3, .mcap or a rosbag2 folder; a .pcap alone "
       "has no odometry: `perennial pcap` reads it)",

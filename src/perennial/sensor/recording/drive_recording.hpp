@@ -20,14 +20,14 @@ namespace perennial::sensor::recording {
 
 /// The streams a message recording offers, as perennial would use them (see select_streams()).
 struct StreamChoice {
-  std::string lidar;     ///< velodyne_msgs/VelodyneScan or sensor_msgs/PointCloud2
+  std::string lidar;  ///< velodyne_msgs/VelodyneScan or sensor_msgs/PointCloud2
   std::string lidar_type;
-  std::string odometry;  ///< nav_msgs/Odometry: its twist is the wheel odometry
-  std::string imu;       ///< sensor_msgs/Imu: the gyro
-  std::string gnss;      ///< sensor_msgs/NavSatFix
-  std::string truth;     ///< nav_msgs/Odometry on a ground-truth topic (simulated recordings)
-  std::string tf_static; ///< tf2_msgs/TFMessage on /tf_static
-  std::string origin;    ///< sensor_msgs/NavSatFix on kLocalOriginTopic
+  std::string odometry;   ///< nav_msgs/Odometry: its twist is the wheel odometry
+  std::string imu;        ///< sensor_msgs/Imu: the gyro
+  std::string gnss;       ///< sensor_msgs/NavSatFix
+  std::string truth;      ///< nav_msgs/Odometry on a ground-truth topic (simulated recordings)
+  std::string tf_static;  ///< tf2_msgs/TFMessage on /tf_static
+  std::string origin;     ///< sensor_msgs/NavSatFix on kLocalOriginTopic
 };
 
 /// A recording's georeference of its local frame (the frame of its ground-truth poses), as perennial's
@@ -57,12 +57,12 @@ struct RecordingOptions {
 
 /// What the LiDAR stream held, for the run's summary.
 struct LidarStats {
-  std::size_t messages = 0;        ///< scans or point clouds read
-  std::size_t packets_skipped = 0; ///< raw packets not decoded (other model, malformed, time backwards)
-  std::size_t gaps = 0;            ///< packet gaps that cut a sweep
+  std::size_t messages = 0;         ///< scans or point clouds read
+  std::size_t packets_skipped = 0;  ///< raw packets not decoded (other model, malformed, time backwards)
+  std::size_t gaps = 0;             ///< packet gaps that cut a sweep
   std::size_t returns = 0;
   std::size_t points = 0;
-  bool per_point_time = true;      ///< false: point clouds without a time field (no motion compensation)
+  bool per_point_time = true;  ///< false: point clouds without a time field (no motion compensation)
 };
 
 struct DriveRecording {
@@ -85,8 +85,8 @@ struct DriveRecording {
   /// Reads the LiDAR revolutions in time order, each given to `on_revolution` (may be called once per
   /// pass; each call reads the recording again). `decode` overrides how raw packets are decoded (its
   /// decoder windows, returns); the stats of the pass go to `stats` when given.
-  std::function<void(const Vlp16PcapOptions& decode, const std::function<void(LidarRevolution&&)>& on_revolution,
-                     LidarStats* stats)>
+  std::function<void(const Vlp16PcapOptions& decode,
+                     const std::function<void(LidarRevolution&&)>& on_revolution, LidarStats* stats)>
       read_revolutions;
   /// Day folders only: the VLP-16 pcap (the localizer's on-demand decoding indexes it).
   std::optional<std::filesystem::path> pcap;

@@ -38,12 +38,15 @@ class StaticTransforms {
  public:
   void add(const TransformStamped& t) {
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z).normalized().toRotationMatrix();
+    T.linear() = Eigen::Quaterniond(t.rotation.w, t.rotation.x, t.rotation.y, t.rotation.z)
+                     .normalized()
+                     .toRotationMatrix();
     T.translation() = Eigen::Vector3d(t.translation.x, t.translation.y, t.translation.z);
     parents_[strip(t.child_frame_id)] = {strip(t.header.frame_id), T};
   }
   /// T_base_frame, following parents up to `base`; nullopt when `frame` is not below `base`.
-  [[nodiscard]] std::optional<Eigen::Isometry3d> lookup(const std::string& base, const std::string& frame_in) const {
+  [[nodiscard]] std::optional<Eigen::Isometry3d> lookup(const std::string& base,
+                                                        const std::string& frame_in) const {
     std::string frame = strip(frame_in);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     for (std::size_t depth = 0; depth < 64; ++depth) {
@@ -91,10 +94,11 @@ class Ordered {
   /// false for a repeated stamp (dropped and counted), throws for one going back.
   bool next(double stamp) {
     ++n_;
-    if (!std::isfinite(stamp)) throw InputError(fmt::format("{}: message {}: stamp is not finite", where_, n_));
+    if (!std::isfinite(stamp))
+      throw InputError(fmt::format("{}: message {}: stamp is not finite", where_, n_));
     if (n_ > 1 && stamp < last_)
-      throw InputError(fmt::format("{}: message {}: header stamp {:.6f} goes back {:.6f} s", where_, n_, stamp,
-                                   last_ - stamp));
+      throw InputError(fmt::format("{}: message {}: header stamp {:.6f} goes back {:.6f} s", where_, n_,
+                                   stamp, last_ - stamp));
     if (n_ > 1 && stamp == last_) {
       ++repeated_;
       return false;
@@ -146,8 +150,8 @@ void apply_calibration_file(const std::filesystem::path& file, DriveRecording& r
                    number(n, "width_m"),     number(n, "height_m"), number(n, "rear_overhang_m")};
     } else {
       throw InputError(fmt::format(
-          "{}: unknown key '{}' (a calibration has T_car_lidar, T_car_imu, gps_antenna_car, vehicle)", file.string(),
-          key));
+          "{}: unknown key '{}' (a calibration has T_car_lidar, T_car_imu, gps_antenna_car, vehicle)",
+          file.string(), key));
     }
   }
 }
@@ -170,8 +174,8 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
   std::vector<std::string> topics;
   for (const std::string* t : {&c.odometry, &c.imu, &c.gnss, &c.truth, &c.tf_static, &c.origin})
     if (!t->empty()) topics.push_back(*t);
-  Ordered odom_order(where + ":" + c.odometry), imu_order(where + ":" + c.imu), gnss_order(where + ":" + c.gnss),
-      truth_order(where + ":" + c.truth);
+  Ordered odom_order(where + ":" + c.odometry), imu_order(where + ":" + c.imu),
+      gnss_order(where + ":" + c.gnss), truth_order(where + ":" + c.truth);
   StaticTransforms tf;
   std::vector<ImuSample> yaw_rates_from_odometry;
   std::string gnss_frame, imu_frame;
@@ -207,9 +211,10 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
       // The IMU's own orientation estimate (sensor_msgs/Imu: covariance[0] = -1 when there is none).
       const Quaternion& q = i.orientation;
       const double n = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
-      imu_orientation.push_back(i.orientation_covariance[0] >= 0.0 && std::abs(n - 1.0) < 1e-3
-                                    ? std::optional<Eigen::Quaterniond>(Eigen::Quaterniond(q.w, q.x, q.y, q.z))
-                                    : std::nullopt);
+      imu_orientation.push_back(
+          i.orientation_covariance[0] >= 0.0 && std::abs(n - 1.0) < 1e-3
+              ? std::optional<Eigen::Quaterniond>(Eigen::Quaterniond(q.w, q.x, q.y, q.z))
+              : std::nullopt);
     } else if (name == c.gnss) {
       const NavSatFix f = decode_nav_sat_fix(m.data, s);
       const double t = f.header.stamp.seconds();
@@ -229,13 +234,15 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
         // No covariance: the fix is not usable by a filter that weighs it.
         g.quality = GpsFix::Quality::kNone;
       }
-      if (!finite(g.latitude_deg) || !finite(g.longitude_deg) || !finite(g.altitude_m)) g.quality = GpsFix::Quality::kNone;
+      if (!finite(g.latitude_deg) || !finite(g.longitude_deg) || !finite(g.altitude_m))
+        g.quality = GpsFix::Quality::kNone;
       r.streams.gps.push_back(g);
     } else if (name == c.truth) {
       const Odometry o = decode_odometry(m.data, s);
       const double t = o.header.stamp.seconds();
       if (!truth_order.next(t)) return;
-      r.streams.true_pose.push_back({t, o.position.x, o.position.y, o.position.z, 0.0, 0.0, yaw_of(o.orientation)});
+      r.streams.true_pose.push_back(
+          {t, o.position.x, o.position.y, o.position.z, 0.0, 0.0, yaw_of(o.orientation)});
     } else if (name == c.origin) {
       const NavSatFix f = decode_nav_sat_fix(m.data, s);
       if (finite(f.latitude) && finite(f.longitude) && finite(f.altitude))
@@ -255,7 +262,8 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
   if (skipped_not_finite > 0)
     r.warnings.push_back(fmt::format("{} messages with a NaN or infinite value skipped", skipped_not_finite));
   for (const auto* o : {&odom_order, &imu_order, &gnss_order, &truth_order})
-    if (o->repeated() > 0) r.warnings.push_back(fmt::format("{} messages repeating the previous stamp dropped", o->repeated()));
+    if (o->repeated() > 0)
+      r.warnings.push_back(fmt::format("{} messages repeating the previous stamp dropped", o->repeated()));
   r.simulated = !r.streams.true_pose.empty();
 
   // The LiDAR frame: the first scan's header.frame_id.
@@ -263,8 +271,9 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
   if (!c.lidar.empty()) {
     try {
       log->read({c.lidar}, [&](const Message& m) {
-        lidar_frame = c.lidar_type == types::kVelodyneScan ? decode_velodyne_scan(m.data, m.topic->serialization).header.frame_id
-                                                           : decode_point_cloud2(m.data, m.topic->serialization).header.frame_id;
+        lidar_frame = c.lidar_type == types::kVelodyneScan
+                          ? decode_velodyne_scan(m.data, m.topic->serialization).header.frame_id
+                          : decode_point_cloud2(m.data, m.topic->serialization).header.frame_id;
         throw StopReading{};
       });
     } catch (const StopReading&) {
@@ -278,9 +287,10 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
       if (frame.empty()) return std::nullopt;
       if (const auto T = tf.lookup(options.base_frame, frame)) return T;
       if (tf.empty() && frame == options.base_frame) return Eigen::Isometry3d::Identity();
-      throw InputError(fmt::format(
-          "{}: no /tf_static transform from {} to the {} frame '{}' (give --calibration FILE or --base-frame)", where,
-          options.base_frame, what, frame));
+      throw InputError(
+          fmt::format("{}: no /tf_static transform from {} to the {} frame '{}' (give --calibration FILE or "
+                      "--base-frame)",
+                      where, options.base_frame, what, frame));
     };
     if (const auto T = resolve(lidar_frame, "LiDAR")) r.T_car_lidar = extrinsics_of(*T);
     // The gyro in the car frame: the IMU's mount from /tf_static; else, when the IMU reports its
@@ -301,13 +311,15 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
             const Eigen::Vector3d w = *imu_orientation[k] * Eigen::Vector3d(g.gyro_x, g.gyro_y, g.gyro_z);
             g.gyro_z = w.z();  // the vertical rate; x and y stay the sensor's
           }
-          r.warnings.push_back(fmt::format("no /tf_static transform from {} to the IMU frame '{}': the yaw rate is the "
-                                           "gyro's rate about the vertical of the IMU's own orientation",
-                                           options.base_frame, imu_frame));
+          r.warnings.push_back(
+              fmt::format("no /tf_static transform from {} to the IMU frame '{}': the yaw rate is the "
+                          "gyro's rate about the vertical of the IMU's own orientation",
+                          options.base_frame, imu_frame));
         } else {
-          r.warnings.push_back(fmt::format("no /tf_static transform from {} to the IMU frame '{}' and no orientation: "
-                                           "the gyro's z axis is taken as the car's",
-                                           options.base_frame, imu_frame));
+          r.warnings.push_back(
+              fmt::format("no /tf_static transform from {} to the IMU frame '{}' and no orientation: "
+                          "the gyro's z axis is taken as the car's",
+                          options.base_frame, imu_frame));
         }
       }
     }
@@ -317,9 +329,10 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
       if (const auto T = tf.lookup(options.base_frame, gnss_frame))
         r.gps_antenna_car_m = {T->translation().x(), T->translation().y(), T->translation().z()};
       else if (gnss_frame != options.base_frame)
-        r.warnings.push_back(fmt::format("no /tf_static transform from {} to the GNSS frame '{}': the antenna is taken "
-                                         "at the car origin (give --calibration FILE)",
-                                         options.base_frame, gnss_frame));
+        r.warnings.push_back(
+            fmt::format("no /tf_static transform from {} to the GNSS frame '{}': the antenna is taken "
+                        "at the car origin (give --calibration FILE)",
+                        options.base_frame, gnss_frame));
     }
   }
 
@@ -341,7 +354,8 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
     const bool packets = c.lidar_type == types::kVelodyneScan;
     r.read_revolutions = [log, lidar = c.lidar, lidar_where, packets](
                              const Vlp16PcapOptions& decode,
-                             const std::function<void(LidarRevolution&&)>& on_revolution, LidarStats* stats) {
+                             const std::function<void(LidarRevolution &&)>& on_revolution,
+                             LidarStats* stats) {
       LidarStats st;
       std::vector<LidarRevolution> done;
       std::optional<Vlp16PacketStream> stream;
@@ -351,9 +365,11 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
         ++st.messages;
         if (packets) {
           const VelodyneScan scan = decode_velodyne_scan(m.data, m.topic->serialization);
-          for (const VelodynePacket& p : scan.packets) stream->add(p.data, p.stamp.seconds(), ++packet_number, done);
+          for (const VelodynePacket& p : scan.packets)
+            stream->add(p.data, p.stamp.seconds(), ++packet_number, done);
         } else {
-          PointCloudRevolution pc = point_cloud_revolution(decode_point_cloud2(m.data, m.topic->serialization));
+          PointCloudRevolution pc =
+              point_cloud_revolution(decode_point_cloud2(m.data, m.topic->serialization));
           if (!pc.per_point_time) st.per_point_time = false;
           pc.revolution.index = index;
           st.returns += pc.revolution.returns;
@@ -376,9 +392,10 @@ DriveRecording open_message_drive(const std::filesystem::path& path, const Recor
         if (s.data_packets == 0 && !s.other_models.empty())
           throw InputError(no_vlp16_data_message(lidar_where, s, vlp16::kDataPort));
         if (s.data_packets == 0 && packet_number > 0)
-          throw InputError(fmt::format("{}: none of its {} packets is a VLP-16 data packet ({} not 1206 bytes, {} "
-                                       "malformed)",
-                                       lidar_where, packet_number, s.wrong_size, s.malformed));
+          throw InputError(
+              fmt::format("{}: none of its {} packets is a VLP-16 data packet ({} not 1206 bytes, {} "
+                          "malformed)",
+                          lidar_where, packet_number, s.wrong_size, s.malformed));
         st.packets_skipped = s.skipped();
         st.gaps = s.gaps;
         st.returns = s.returns;

@@ -21,11 +21,11 @@ enum class Serialization : std::uint8_t {
 
 /// One topic of a recording, as `rosbag info` / `ros2 bag info` lists it.
 struct TopicInfo {
-  std::string name;           ///< e.g. "/velodyne_packets"
-  std::string type;           ///< ROS 1 spelling, "sensor_msgs/PointCloud2" (a ROS 2 "pkg/msg/Type" loses "msg/")
+  std::string name;  ///< e.g. "/velodyne_packets"
+  std::string type;  ///< ROS 1 spelling, "sensor_msgs/PointCloud2" (a ROS 2 "pkg/msg/Type" loses "msg/")
   Serialization serialization = Serialization::kRos1;
-  std::size_t count = 0;      ///< messages on the topic
-  double first_stamp = 0.0;   ///< record (receive) time of the first message [s, UNIX]; 0 when count is 0
+  std::size_t count = 0;     ///< messages on the topic
+  double first_stamp = 0.0;  ///< record (receive) time of the first message [s, UNIX]; 0 when count is 0
   double last_stamp = 0.0;
 };
 

@@ -37,7 +37,16 @@ struct Quaternion {
 
 /// sensor_msgs/PointField
 struct PointField {
-  enum Type : std::uint8_t { kInt8 = 1, kUint8 = 2, kInt16 = 3, kUint16 = 4, kInt32 = 5, kUint32 = 6, kFloat32 = 7, kFloat64 = 8 };
+  enum Type : std::uint8_t {
+    kInt8 = 1,
+    kUint8 = 2,
+    kInt16 = 3,
+    kUint16 = 4,
+    kInt32 = 5,
+    kUint32 = 6,
+    kFloat32 = 7,
+    kFloat64 = 8
+  };
   std::string name;
   std::uint32_t offset = 0;
   std::uint8_t datatype = 0;

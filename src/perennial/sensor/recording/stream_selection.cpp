@@ -13,7 +13,8 @@ namespace {
 
 std::string list_topics(const std::vector<TopicInfo>& topics) {
   std::string s;
-  for (const TopicInfo& t : topics) s += fmt::format("{}{} ({}, {})", s.empty() ? "" : ", ", t.name, t.type, t.count);
+  for (const TopicInfo& t : topics)
+    s += fmt::format("{}{} ({}, {})", s.empty() ? "" : ", ", t.name, t.type, t.count);
   return s.empty() ? "none" : s;
 }
 
@@ -25,20 +26,22 @@ bool truth_topic(const std::string& name) {
 }
 
 /// The one topic of `types` (with `named`, that one); "" when there is none and it is not `required`.
-std::string pick(const std::vector<TopicInfo>& topics, const std::vector<std::string>& types, const std::string& named,
-                 const char* what, const char* option, bool want_truth, const std::string& where) {
+std::string pick(const std::vector<TopicInfo>& topics, const std::vector<std::string>& types,
+                 const std::string& named, const char* what, const char* option, bool want_truth,
+                 const std::string& where) {
   const auto fits = [&](const TopicInfo& t) {
     return std::find(types.begin(), types.end(), t.type) != types.end() &&
            (want_truth ? truth_topic(t.name) : !truth_topic(t.name));
   };
   if (!named.empty()) {
-    const auto it = std::find_if(topics.begin(), topics.end(), [&](const TopicInfo& t) { return t.name == named; });
+    const auto it =
+        std::find_if(topics.begin(), topics.end(), [&](const TopicInfo& t) { return t.name == named; });
     if (it == topics.end())
       throw InputError(fmt::format("{}: {} {}: no such topic; the recording has: {}", where, option, named,
                                    list_topics(topics)));
     if (std::find(types.begin(), types.end(), it->type) == types.end())
-      throw InputError(fmt::format("{}: {} {}: a {} is not a {} stream ({})", where, option, named, it->type, what,
-                                   fmt::join(types, " or ")));
+      throw InputError(fmt::format("{}: {} {}: a {} is not a {} stream ({})", where, option, named, it->type,
+                                   what, fmt::join(types, " or ")));
     return named;
   }
   std::vector<std::string> found;
@@ -59,8 +62,8 @@ StreamChoice select_streams(const std::vector<TopicInfo>& topics, const Recordin
   if (options.lidar_topic.empty())
     c.lidar = pick(topics, {types::kVelodyneScan}, "", "LiDAR", "--lidar-topic", false, where);
   if (c.lidar.empty())
-    c.lidar = pick(topics, {types::kVelodyneScan, types::kPointCloud2}, options.lidar_topic, "LiDAR", "--lidar-topic",
-                   false, where);
+    c.lidar = pick(topics, {types::kVelodyneScan, types::kPointCloud2}, options.lidar_topic, "LiDAR",
+                   "--lidar-topic", false, where);
   for (const TopicInfo& t : topics)
     if (t.name == c.lidar) c.lidar_type = t.type;
   c.odometry = pick(topics, {types::kOdometry}, options.odom_topic, "odometry", "--odom-topic", false, where);
@@ -73,9 +76,10 @@ StreamChoice select_streams(const std::vector<TopicInfo>& topics, const Recordin
     if (t.name == kLocalOriginTopic && t.type == types::kNavSatFix) c.origin = t.name;
   }
   if (c.odometry.empty())
-    throw InputError(fmt::format("{}: no wheel odometry (a nav_msgs/Odometry topic): cannot predict; the recording "
-                                 "has: {}",
-                                 where, list_topics(topics)));
+    throw InputError(
+        fmt::format("{}: no wheel odometry (a nav_msgs/Odometry topic): cannot predict; the recording "
+                    "has: {}",
+                    where, list_topics(topics)));
   return c;
 }
 

@@ -91,13 +91,15 @@ std::optional<UdpDatagram> PcapUdpReader::next() {
     const u_char* frame = nullptr;
     const int rc = pcap_next_ex(pcap, &header, &frame);
     if (rc == PCAP_ERROR_BREAK) return std::nullopt;  // end of file
-    if (rc != 1 && !truncated_ && std::string_view(pcap_geterr(pcap)).find("truncated") != std::string_view::npos) {
+    if (rc != 1 && !truncated_ &&
+        std::string_view(pcap_geterr(pcap)).find("truncated") != std::string_view::npos) {
       // The file ends inside its last record: a recorder killed mid-write. Every complete record is kept.
       // (A record claiming an impossible length is corruption, reported below.)
       truncated_ = true;
-      spdlog::warn("{}: packet {}: the file ends inside this record (the recorder stopped mid-write?); the {} "
-                   "complete records before it are used ({})",
-                   file_.string(), records_ + 1, records_, pcap_geterr(pcap));
+      spdlog::warn(
+          "{}: packet {}: the file ends inside this record (the recorder stopped mid-write?); the {} "
+          "complete records before it are used ({})",
+          file_.string(), records_ + 1, records_, pcap_geterr(pcap));
       return std::nullopt;
     }
     if (truncated_) return std::nullopt;

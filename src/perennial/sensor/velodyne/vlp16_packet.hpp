@@ -14,27 +14,28 @@ enum class ReturnMode : std::uint8_t { kStrongest = 0x37, kLast = 0x38, kDual = 
 
 namespace vlp16 {
 
-inline constexpr std::size_t kPacketSize = 1206;       ///< UDP payload of a data packet [bytes]
-inline constexpr std::uint16_t kDataPort = 2368;       ///< default destination port of data packets
-inline constexpr std::uint16_t kPositionPort = 8308;   ///< GPS/position packets (ignored here)
-inline constexpr int kBlocks = 12;                     ///< data blocks per packet
-inline constexpr std::size_t kBlockSize = 100;         ///< flag(2) + azimuth(2) + 32 x (distance 2 + intensity 1)
+inline constexpr std::size_t kPacketSize = 1206;      ///< UDP payload of a data packet [bytes]
+inline constexpr std::uint16_t kDataPort = 2368;      ///< default destination port of data packets
+inline constexpr std::uint16_t kPositionPort = 8308;  ///< GPS/position packets (ignored here)
+inline constexpr int kBlocks = 12;                    ///< data blocks per packet
+inline constexpr std::size_t kBlockSize = 100;  ///< flag(2) + azimuth(2) + 32 x (distance 2 + intensity 1)
 inline constexpr int kLasers = 16;
-inline constexpr int kSequencesPerBlock = 2;           ///< a VLP-16 block holds two firing sequences
+inline constexpr int kSequencesPerBlock = 2;  ///< a VLP-16 block holds two firing sequences
 inline constexpr int kSequencesPerPacket = kBlocks * kSequencesPerBlock;
 inline constexpr std::uint16_t kBlockFlag = 0xEEFF;    ///< bytes 0xFF 0xEE read little-endian
 inline constexpr std::size_t kTimestampOffset = 1200;  ///< uint32 LE, microseconds past the top of the hour
 inline constexpr std::size_t kReturnModeOffset = 1204;
 inline constexpr std::size_t kFactoryOffset = 1205;
-inline constexpr std::uint8_t kFactoryVlp16 = 0x22;    ///< product id of the VLP-16 (and the Puck LITE)
-inline constexpr double kDistanceUnit_m = 0.002;       ///< 2 mm per distance count
-inline constexpr double kFiringPeriod_s = 2.304e-6;    ///< between two lasers of one sequence
-inline constexpr double kSequencePeriod_s = 55.296e-6; ///< between two firing sequences (16 firings + recharge)
-inline constexpr double kMaxRange_m = 130.0;           ///< beyond this the sensor reports no return
+inline constexpr std::uint8_t kFactoryVlp16 = 0x22;  ///< product id of the VLP-16 (and the Puck LITE)
+inline constexpr double kDistanceUnit_m = 0.002;     ///< 2 mm per distance count
+inline constexpr double kFiringPeriod_s = 2.304e-6;  ///< between two lasers of one sequence
+inline constexpr double kSequencePeriod_s =
+    55.296e-6;                                ///< between two firing sequences (16 firings + recharge)
+inline constexpr double kMaxRange_m = 130.0;  ///< beyond this the sensor reports no return
 
 /// Factory default vertical angles [deg] per laser id: interleaved, -15 (id 0) ... +15 (id 15).
-inline constexpr std::array<double, kLasers> kDefaultElevation_deg = {-15, 1, -13, 3, -11, 5, -9, 7,
-                                                                     -7,  9, -5, 11, -3, 13, -1, 15};
+inline constexpr std::array<double, kLasers> kDefaultElevation_deg = {-15, 1, -13, 3,  -11, 5,  -9, 7,
+                                                                      -7,  9, -5,  11, -3,  13, -1, 15};
 
 /// The Velodyne sensor a product id (factory byte, offset 1205) names, "" for an id not listed: the VLP-16
 /// manual's table of factory byte values (rev. E, 9.3.1.7), with 0xA1 for the VLS-128 as its later

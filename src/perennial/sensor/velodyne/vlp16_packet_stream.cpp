@@ -14,7 +14,8 @@ namespace {
 // in the sweep's extent).
 Vlp16DecoderOptions stream_decoder(const Vlp16PcapOptions& options) {
   Vlp16DecoderOptions d = options.decoder;
-  if (!options.make_points) d.laser_windows = LaserRangeWindows{1, std::vector<LaserRangeWindow>(16, {1.0, 0.0})};
+  if (!options.make_points)
+    d.laser_windows = LaserRangeWindows{1, std::vector<LaserRangeWindow>(16, {1.0, 0.0})};
   return d;
 }
 
@@ -28,7 +29,8 @@ double vlp16_packet_time(std::uint32_t us_past_hour, double record_time_s) {
   return t;
 }
 
-Vlp16PacketStream::Vlp16PacketStream(std::string source, const Vlp16PcapOptions& options, SensorClockPolicy clock)
+Vlp16PacketStream::Vlp16PacketStream(std::string source, const Vlp16PcapOptions& options,
+                                     SensorClockPolicy clock)
     : source_(std::move(source)),
       options_(options),
       clock_(clock),
@@ -39,7 +41,8 @@ Vlp16PacketStream::Vlp16PacketStream(std::string source, const Vlp16PcapOptions&
   sequences_.reserve(vlp16::kSequencesPerPacket);
 }
 
-void Vlp16PacketStream::skip(std::size_t& counter, unsigned kind, const std::string& what, std::size_t number) {
+void Vlp16PacketStream::skip(std::size_t& counter, unsigned kind, const std::string& what,
+                             std::size_t number) {
   if (options_.strict) throw InputError(fmt::format("{}: packet {}: {}", source_, number, what));
   ++counter;
   const unsigned bit = 1u << kind;  // one log line per kind
@@ -58,13 +61,15 @@ double Vlp16PacketStream::packet_time(std::uint32_t us_past_hour, double receive
     if (!recorder_clock_ && std::abs(off) > options_.clock_warning_s) {
       if (clock_ == SensorClockPolicy::kRecorderWhenOff) {
         recorder_clock_ = true;
-        spdlog::warn("{}: the sensor clock is {:.3f} s off the receive stamps (not GPS-synchronized): the points "
-                     "take the recorder's clock",
-                     source_, off);
+        spdlog::warn(
+            "{}: the sensor clock is {:.3f} s off the receive stamps (not GPS-synchronized): the points "
+            "take the recorder's clock",
+            source_, off);
       } else {
-        spdlog::warn("{}: the sensor clock is {:.3f} s off the recorder's (not GPS-synchronized?); "
-                     "TimeSource::kRecorder aligns it",
-                     source_, off);
+        spdlog::warn(
+            "{}: the sensor clock is {:.3f} s off the recorder's (not GPS-synchronized?); "
+            "TimeSource::kRecorder aligns it",
+            source_, off);
       }
     }
     recorder_offset_s_ = receive_time_s - sensor_s;
@@ -91,16 +96,17 @@ std::optional<double> Vlp16PacketStream::add(std::span<const std::uint8_t> paylo
       const std::uint8_t id = payload[vlp16::kFactoryOffset];
       const std::string_view model = vlp16::model_name(id);
       skip(stats_.other_model, 1,
-           model.empty() ? fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", id)
-                         : fmt::format("factory byte 0x{:02x} is a Velodyne {}, not a VLP-16 (0x22)", id, model),
+           model.empty()
+               ? fmt::format("factory byte 0x{:02x} is not a VLP-16 (0x22)", id)
+               : fmt::format("factory byte 0x{:02x} is a Velodyne {}, not a VLP-16 (0x22)", id, model),
            number);
       ++stats_.other_models[id];
       return std::nullopt;
     }
     case PacketStatus::kReturnModeMismatch:
-      throw InputError(
-          fmt::format("{}: packet {}: recorded in return mode 0x{:02x}, which cannot give the requested returns",
-                      source_, number, payload[vlp16::kReturnModeOffset]));
+      throw InputError(fmt::format(
+          "{}: packet {}: recorded in return mode 0x{:02x}, which cannot give the requested returns", source_,
+          number, payload[vlp16::kReturnModeOffset]));
     default:
       skip(stats_.malformed, 2, describe(status), number);
       return std::nullopt;
@@ -121,7 +127,8 @@ std::optional<double> Vlp16PacketStream::add(std::span<const std::uint8_t> paylo
                              receive_time_s - *jumped_receive_s_ < 1.0;
       if (!confirmed) {
         jumped_receive_s_ = receive_time_s;
-        skip(stats_.malformed, 4, fmt::format("time jumps {:.0f} s ahead (a corrupt record time?)", dt), number);
+        skip(stats_.malformed, 4, fmt::format("time jumps {:.0f} s ahead (a corrupt record time?)", dt),
+             number);
         return std::nullopt;
       }
     }
@@ -131,8 +138,8 @@ std::optional<double> Vlp16PacketStream::add(std::span<const std::uint8_t> paylo
     }
     if (dt > options_.max_gap_s) {
       ++stats_.gaps;
-      spdlog::warn("{}: packet {}: {:.6f} s gap in the data; the sweep in progress is incomplete", source_, number,
-                   dt);
+      spdlog::warn("{}: packet {}: {:.6f} s gap in the data; the sweep in progress is incomplete", source_,
+                   number, dt);
       assembler_.interrupt(done);
     }
   }

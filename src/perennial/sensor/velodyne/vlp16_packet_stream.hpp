@@ -47,7 +47,6 @@ struct Vlp16PcapOptions {
   bool record_packets = false;
 };
 
-
 struct Vlp16PcapStats {
   std::size_t records = 0;       ///< pcap records read
   std::size_t data_packets = 0;  ///< VLP-16 data packets decoded

@@ -27,7 +27,6 @@ struct Vlp16PacketRef {
   std::uint32_t us_past_hour = 0;                         ///< the packet's own timestamp
 };
 
-
 class Vlp16PcapReader {
  public:
   /// Throws perennial::InputError naming the file when it cannot be opened.
