@@ -15,20 +15,21 @@
 namespace fuzz {
 
 /// Writes the input to a per-process file in /dev/shm (or /tmp) named with `suffix` and returns its path.
-inline std::filesystem::path input_file(const std::uint8_t* data, std::size_t size, const std::string& suffix) {
+inline std::filesystem::path input_file(const std::uint8_t* data, std::size_t size,
+                                        const std::string& suffix) {
   static const std::filesystem::path dir = std::filesystem::exists("/dev/shm") ? "/dev/shm" : "/tmp";
   const std::filesystem::path p = dir / ("perennial_fuzz_" + std::to_string(::getpid()) + suffix);
-  std::ofstream(p, std::ios::binary | std::ios::trunc).write(reinterpret_cast<const char*>(data),
-                                                             static_cast<std::streamsize>(size));
+  std::ofstream(p, std::ios::binary | std::ios::trunc)
+      .write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
   return p;
 }
 
 }  // namespace fuzz
 
 /// Runs `body`, accepting perennial's input and option errors.
-#define FUZZ_EXPECTED_ERRORS(body)          \
-  try {                                     \
-    body;                                   \
-  } catch (const perennial::InputError&) {  \
+#define FUZZ_EXPECTED_ERRORS(body)           \
+  try {                                      \
+    body;                                    \
+  } catch (const perennial::InputError&) {   \
   } catch (const perennial::OptionsError&) { \
   }

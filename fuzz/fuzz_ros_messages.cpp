@@ -14,11 +14,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     case 0:
       FUZZ_EXPECTED_ERRORS((void)point_cloud_revolution(decode_point_cloud2(body, s)));
       break;
-    case 1: FUZZ_EXPECTED_ERRORS((void)decode_velodyne_scan(body, s)); break;
-    case 2: FUZZ_EXPECTED_ERRORS((void)decode_odometry(body, s)); break;
-    case 3: FUZZ_EXPECTED_ERRORS((void)decode_imu(body, s)); break;
-    case 4: FUZZ_EXPECTED_ERRORS((void)decode_nav_sat_fix(body, s)); break;
-    default: FUZZ_EXPECTED_ERRORS((void)decode_tf_message(body, s)); break;
+    case 1:
+      FUZZ_EXPECTED_ERRORS((void)decode_velodyne_scan(body, s));
+      break;
+    case 2:
+      FUZZ_EXPECTED_ERRORS((void)decode_odometry(body, s));
+      break;
+    case 3:
+      FUZZ_EXPECTED_ERRORS((void)decode_imu(body, s));
+      break;
+    case 4:
+      FUZZ_EXPECTED_ERRORS((void)decode_nav_sat_fix(body, s));
+      break;
+    default:
+      FUZZ_EXPECTED_ERRORS((void)decode_tf_message(body, s));
+      break;
   }
   return 0;
 }

@@ -178,8 +178,9 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool lik
   const mapping::CarmenLog log = mapping::read_carmen_log(log_text, name);
   const std::filesystem::path poses = kCarmen / (name + ".gmapping_poses_rawts.txt");
   // One folder per test process: ctest runs the excerpt tests in parallel.
-  const std::filesystem::path map_dir = std::filesystem::temp_directory_path() /
-                                        ("perennial_carmen_localize_test_" + name + "_" + std::to_string(::getpid()));
+  const std::filesystem::path map_dir =
+      std::filesystem::temp_directory_path() /
+      ("perennial_carmen_localize_test_" + name + "_" + std::to_string(::getpid()));
   std::filesystem::remove_all(map_dir);
   mapping::BuildMapOptions bo;
   bo.grid.resolution_m = 0.05;

@@ -24,24 +24,13 @@
 #include "perennial/core/error.hpp"
 #include "perennial/io/regular_file.hpp"
 #include "perennial/sensor/recording/mcap.hpp"
+#include "perennial/sensor/recording/mcap_format.hpp"
 #include "perennial/sensor/recording/message_schemas.hpp"
 
 namespace perennial::sensor::recording {
 namespace {
 
-constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-enum Op : std::uint8_t {
-  kHeader = 0x01,
-  kFooter = 0x02,
-  kSchema = 0x03,
-  kChannel = 0x04,
-  kMessage = 0x05,
-  kChunk = 0x06,
-  kMessageIndex = 0x07,
-  kChunkIndex = 0x08,
-  kStatistics = 0x0B,
-  kDataEnd = 0x0F,
-};
+using namespace mcap;                                        // the record layout (mcap_format.hpp)
 constexpr std::uint64_t kRecordHeader = 9;                   // opcode u8 + content length u64
 constexpr std::uint64_t kFooterRecord = kRecordHeader + 20;  // summary_start, summary_offset_start, crc
 constexpr std::uint64_t kMessageFields = 2 + 4 + 8 + 8;      // channel, sequence, log_time, publish_time

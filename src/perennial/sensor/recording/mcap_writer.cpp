@@ -26,6 +26,7 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/sensor/recording/mcap.hpp"
+#include "perennial/sensor/recording/mcap_format.hpp"
 #include "perennial/sensor/recording/message_schemas.hpp"
 
 #ifndef PERENNIAL_VERSION
@@ -35,20 +36,7 @@
 namespace perennial::sensor::recording {
 namespace {
 
-constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-enum Op : std::uint8_t {
-  kHeader = 0x01,
-  kFooter = 0x02,
-  kSchema = 0x03,
-  kChannel = 0x04,
-  kMessage = 0x05,
-  kChunk = 0x06,
-  kMessageIndex = 0x07,
-  kChunkIndex = 0x08,
-  kStatistics = 0x0B,
-  kSummaryOffset = 0x0E,
-  kDataEnd = 0x0F,
-};
+using namespace mcap;                         // the record layout (mcap_format.hpp)
 constexpr std::size_t kChunkSize = 1u << 20;  // uncompressed bytes per chunk: the usual MCAP writers' size
 constexpr int kZstdLevel = 1;                 // speed over ratio: lidar recordings are large
 

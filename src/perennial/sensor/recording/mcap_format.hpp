@@ -1,0 +1,25 @@
+#pragma once
+// The MCAP record layout shared by the reader and the writer (https://mcap.dev/spec).
+#include <array>
+#include <cstdint>
+
+namespace perennial::sensor::recording::mcap {
+
+inline constexpr std::array<std::uint8_t, 8> kMagic = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+
+/// Record opcodes used here.
+enum Op : std::uint8_t {
+  kHeader = 0x01,
+  kFooter = 0x02,
+  kSchema = 0x03,
+  kChannel = 0x04,
+  kMessage = 0x05,
+  kChunk = 0x06,
+  kMessageIndex = 0x07,
+  kChunkIndex = 0x08,
+  kStatistics = 0x0B,
+  kSummaryOffset = 0x0E,
+  kDataEnd = 0x0F,
+};
+
+}  // namespace perennial::sensor::recording::mcap
