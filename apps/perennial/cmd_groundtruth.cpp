@@ -62,6 +62,7 @@ void run(const GroundTruthArgs& a) {
   for (const auto& d : rep.dropouts)
     fmt::print("  GPS dropout {:.1f} s from t={:.3f}\n", d.duration(), d.start);
   for (const auto& w : drive.warnings) fmt::print("warning: {}\n", w);
+  for (const auto& w : filter::gps_fusion_warnings(rep)) fmt::print("warning: {}\n", w);
   fmt::print("odometry scale {:.5f}, gyro bias {:.2e} rad/s (estimated)\n", r.final_speed_scale,
              r.final_gyro_bias);
 

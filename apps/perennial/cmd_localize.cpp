@@ -60,6 +60,20 @@ void print_summary(const localization::DriveSummary& s, bool with_truth) {
              s.processing_s, s.real_time_factor, cpu, s.truth_source);
   for (const auto& [stage, seconds] : s.stage_seconds) fmt::print("  {:<34} {:7.3f} s\n", stage, seconds);
   for (const auto& w : s.warnings) fmt::print("warning: {}\n", w);
+  if (s.counters.odometry_gaps > 0)
+    fmt::print("warning: {} wheel-speed gap(s) declared the vehicle lost\n", s.counters.odometry_gaps);
+  if (s.counters.updates_withheld > 0)
+    fmt::print(
+        "{} map update(s) withheld: the pose was not trusted (after a lost event, or its sigma too large)\n",
+        s.counters.updates_withheld);
+  // A drive that ends lost has a dead-reckoned tail: say so, and exit 3 (the outputs are still written).
+  if (!s.lost_events.empty() && !s.lost_events.back().recovered) {
+    const auto& e = s.lost_events.back();
+    fmt::print(stderr,
+               "perennial: the drive ended lost (since t={:.3f}: {}); its last {:.1f} s are dead reckoning\n",
+               e.start_stamp, e.reason, e.end_stamp - e.start_stamp);
+    cli::exit_code() = 3;
+  }
 }
 
 void run_day(LocalizeArgs& a) {

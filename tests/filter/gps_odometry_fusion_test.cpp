@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "perennial/core/error.hpp"
@@ -147,6 +148,68 @@ TEST(FilterGpsFusion, StartsFromAGivenPoseAndRejectsBackwardFixes) {
 
   std::swap(fixes[10], fixes[11]);
   EXPECT_THROW((void)fuse_gps_odometry(wheels, imu, fixes, drive.georef, options), InputError);
+}
+
+TEST(FilterGpsFusion, AFixKilometresOffIsRejectedAndReported) {
+  const Drive drive;
+  std::vector<WheelSpeeds> wheels;
+  std::vector<ImuSample> imu;
+  std::vector<GpsFix> fixes;
+  drive.make(wheels, imu, fixes);
+  GpsFusionOptions options;
+  options.lever_arm_car = drive.lever;
+  options.rtk_only = true;
+  const GpsFusionResult clean = fuse_gps_odometry(wheels, imu, fixes, drive.georef, options);
+  // A corrupted record: 0.05 deg of latitude (5.6 km) on one RTK fix at t = 60.5 s.
+  std::vector<GpsFix> bad = fixes;
+  GpsFix* f = nullptr;
+  for (GpsFix& x : bad)
+    if (std::abs(x.stamp - 60.5) < 1e-9) f = &x;
+  ASSERT_NE(f, nullptr);
+  ASSERT_EQ(f->quality, GpsFix::Quality::kRtkFixed);
+  f->latitude_deg += 0.05;
+  const GpsFusionResult r = fuse_gps_odometry(wheels, imu, bad, drive.georef, options);
+  EXPECT_EQ(r.report.fixes_rejected_gate, clean.report.fixes_rejected_gate + 1);
+  ASSERT_FALSE(r.report.rejected.empty());
+  bool found = false;
+  for (const auto& x : r.report.rejected)
+    if (std::abs(x.stamp - 60.5) < 1e-9) found = x.distance_m > 5000.0;
+  EXPECT_TRUE(found);
+  EXPECT_EQ(r.report.restarts, 0u);
+  const std::vector<std::string> w = gps_fusion_warnings(r.report);
+  ASSERT_FALSE(w.empty());
+  EXPECT_NE(w.front().find("rejected as an outlier"), std::string::npos) << w.front();
+  // A rejected fix leaves the state as it was: the path is that of the drive without the fix.
+  std::vector<GpsFix> without;
+  for (const GpsFix& x : fixes)
+    if (std::abs(x.stamp - 60.5) > 1e-9) without.push_back(x);
+  const GpsFusionResult d = fuse_gps_odometry(wheels, imu, without, drive.georef, options);
+  ASSERT_EQ(r.trajectory.size(), d.trajectory.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < r.trajectory.size(); ++i)
+    worst = std::max(worst, std::hypot(r.trajectory[i].pose.x - d.trajectory[i].pose.x,
+                                       r.trajectory[i].pose.y - d.trajectory[i].pose.y));
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(clean.report.fixes_used, r.report.fixes_used);
+}
+
+TEST(FilterGpsFusion, RestartsOnTheFixesWhenTheyKeepDisagreeingWithThePrediction) {
+  const Drive drive;
+  std::vector<WheelSpeeds> wheels;
+  std::vector<ImuSample> imu;
+  std::vector<GpsFix> fixes;
+  drive.make(wheels, imu, fixes);
+  // The wheels stop reporting motion for 20 s while the car drives on: the prediction is wrong, the fixes
+  // right.
+  for (WheelSpeeds& w : wheels)
+    if (w.stamp > 130.0 && w.stamp < 150.0) w.front_left = w.front_right = w.rear_left = w.rear_right = 0.0;
+  GpsFusionOptions options;
+  options.lever_arm_car = drive.lever;
+  const GpsFusionResult r = fuse_gps_odometry(wheels, imu, fixes, drive.georef, options);
+  EXPECT_GE(r.report.restarts, 1u);
+  const Pose2 truth = drive.at(r.trajectory.end_time());
+  const Pose2& end = r.trajectory.poses().back().pose;
+  EXPECT_LT(std::hypot(end.x - truth.x, end.y - truth.y), 0.1);
 }
 
 TEST(FilterGpsFusion, CannotInitializeWithoutMotion) {

@@ -152,6 +152,16 @@ TEST(OdometryIntegrator, GapIsBridgedAndReported) {
   EXPECT_NEAR(result.report.wheel_gaps[0].duration(), 0.5, 1e-9);
   EXPECT_NEAR(result.poses.back().pose.x, 10.0, 1e-9);
   EXPECT_EQ(result.report.duplicate_wheel_stamps, 0u);
+  // The bridging step says so, and an increment inside it knows the whole gap's length.
+  std::size_t bridged = 0;
+  for (const OdometryStep& s : result.steps) bridged += s.bridged ? 1 : 0;
+  EXPECT_EQ(bridged, 1u);
+  const OdometryIncrement in_gap = increment_between(result.steps, 2.1, 2.2);
+  EXPECT_NEAR(in_gap.bridged_s, 0.1, 1e-9);
+  EXPECT_NEAR(in_gap.longest_bridged_step_s, 0.5, 1e-9);
+  const OdometryIncrement before = increment_between(result.steps, 1.0, 1.9);
+  EXPECT_EQ(before.bridged_s, 0.0);
+  EXPECT_EQ(before.longest_bridged_step_s, 0.0);
 }
 
 TEST(OdometryIntegrator, IncrementBetweenTakesFractionsOfSteps) {

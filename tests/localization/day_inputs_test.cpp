@@ -121,6 +121,32 @@ TEST(DayInputs, TwoThreadsMakeEachScanOnce) {
   EXPECT_EQ(&scans[17], &copy[17]);
 }
 
+TEST(DayInputs, ScansNotKeptAreMadeAfreshAndHeldOnlyByTheCaller) {
+  int calls = 0;
+  lz::Scans scans({1.0, 2.0}, [&](std::size_t k) {
+    ++calls;
+    OccupancyVector v;
+    v.stamp = 1.0 + static_cast<double>(k);
+    v.points.assign(1000, Point2f{1.0f, 2.0f});
+    return v;
+  });
+  // Kept (the default): one making, the same vector for every reader.
+  EXPECT_EQ(scans.get(0).get(), &scans[0]);
+  EXPECT_EQ(calls, 1);
+  // Not kept: each get() makes it again and the vector lives as long as the caller holds it.
+  scans.set_keep(false);
+  std::weak_ptr<const OccupancyVector> seen;
+  {
+    const auto v = scans.get(1);
+    EXPECT_EQ(v->stamp, 2.0);
+    seen = v;
+  }
+  EXPECT_TRUE(seen.expired());
+  EXPECT_EQ(scans.get(1)->stamp, 2.0);
+  EXPECT_EQ(calls, 3);
+  EXPECT_THROW((void)scans[1], std::logic_error);  // a reference to a vector nobody keeps
+}
+
 TEST(DayInputs, ScansReadLikeAVector) {
   lz::Scans s;
   EXPECT_TRUE(s.empty());

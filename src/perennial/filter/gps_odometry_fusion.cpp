@@ -61,6 +61,30 @@ std::optional<InitialPose> initial_pose_from_fixes(const LocalFix& f0, const Loc
 
 }  // namespace
 
+PoseFilterOptions gps_fusion_filter_defaults() {
+  PoseFilterOptions o;
+  o.gate_probability = 1.0 - 1e-6;
+  return o;
+}
+
+std::vector<std::string> gps_fusion_warnings(const GpsFusionReport& report) {
+  std::vector<std::string> out;
+  constexpr std::size_t kListed = 3;
+  for (std::size_t i = 0; i < report.rejected.size() && i < kListed; ++i) {
+    const auto& r = report.rejected[i];
+    out.push_back(
+        fmt::format("GPS: fix at t={:.3f} rejected as an outlier: {:.2f} m from the filter's "
+                    "position (the fix's sigma {:.3f} m)",
+                    r.stamp, r.distance_m, r.sigma_m));
+  }
+  if (report.rejected.size() > kListed)
+    out.push_back(fmt::format("GPS: {} more fixes rejected as outliers", report.rejected.size() - kListed));
+  if (report.restarts > 0)
+    out.push_back(fmt::format("GPS: the filter restarted {} time(s) on the fixes after a run of rejections",
+                              report.restarts));
+  return out;
+}
+
 void GpsFusionOptions::validate() const {
   odometry.validate();
   filter.validate();
@@ -72,6 +96,7 @@ void GpsFusionOptions::validate() const {
   if (!(init_heading_sigma_floor_rad >= 0.0))
     throw OptionsError("GPS fusion: init_heading_sigma_floor_rad must be >= 0");
   if (!(dropout_threshold_s > 0.0)) throw OptionsError("GPS fusion: dropout_threshold_s must be > 0");
+  if (restart_after_rejections == 0) throw OptionsError("GPS fusion: restart_after_rejections must be >= 1");
   if (!std::isfinite(lever_arm_car.x) || !std::isfinite(lever_arm_car.y))
     throw OptionsError("GPS fusion: lever arm must be finite");
 }
@@ -150,6 +175,7 @@ GpsFusionResult fuse_gps_odometry(std::span<const sensor::WheelSpeeds> wheels,
 
   double last_used = t_now;
   const Vec2 lever = options.lever_arm_car;
+  std::size_t rejected_in_a_row = 0;
   for (const OdometryStep& step : odo.steps) {
     if (step.stamp1 <= t_now) continue;
     double from = std::max(t_now, step.stamp0);
@@ -167,8 +193,23 @@ GpsFusionResult fuse_gps_odometry(std::span<const sensor::WheelSpeeds> wheels,
           filter.update_position(f.antenna, Eigen::Vector2d(f.var_east, f.var_north).asDiagonal(), lever);
       if (!r.accepted) {
         ++report.fixes_rejected_gate;
-        continue;
+        report.rejected.push_back(
+            {f.stamp, r.innovation.norm(), std::sqrt(0.5 * (f.var_east + f.var_north))});
+        if (++rejected_in_a_row < options.restart_after_rejections) continue;
+        // The fixes agree with each other and not with the prediction: restart on the last one, keeping
+        // the heading, whose uncertainty the position's error over the drift widens.
+        const Pose2 p = filter.pose();
+        const Pose2 heading_only{0.0, 0.0, p.yaw};
+        const Vec2 lever_world = heading_only.apply(lever);
+        Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+        P(0, 0) = f.var_east;
+        P(1, 1) = f.var_north;
+        P(2, 2) = std::max(filter.pose_covariance()(2, 2), options.initial_covariance(2, 2));
+        filter.initialize(Pose2{f.antenna.x - lever_world.x, f.antenna.y - lever_world.y, p.yaw}, P);
+        ++report.restarts;
+        rejected_in_a_row = 0;
       }
+      rejected_in_a_row = 0;
       ++report.fixes_used;
       if (f.stamp - last_used > options.dropout_threshold_s) report.dropouts.push_back({last_used, f.stamp});
       last_used = f.stamp;

@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "perennial/core/georeference.hpp"
@@ -19,9 +20,17 @@
 
 namespace perennial::filter {
 
+/// The filter of the fusion: PoseFilterOptions with a chi-square gate on the fixes. A fix outside 5.3 sigma
+/// of the prediction (probability 1e-6 for a right one) is an outlier -- multipath, a receiver glitch, a
+/// corrupted record -- not a correction: taken, one fix kilometres off puts the whole path there.
+PoseFilterOptions gps_fusion_filter_defaults();
+
 struct GpsFusionOptions {
   OdometryOptions odometry{};
-  PoseFilterOptions filter{};
+  PoseFilterOptions filter = gps_fusion_filter_defaults();
+  /// Fixes rejected in a row by the gate after which the filter restarts on the fixes: then the
+  /// prediction, not the fixes, is what went wrong (odometry drift over a long dropout).
+  std::size_t restart_after_rejections = 5;
   /// Antenna position in the car frame [m] (x forward, y left), from the vehicle calibration.
   Vec2 lever_arm_car{};
   /// Use only RTK fixed and RTK float fixes (single / DGPS fixes are metres off, not centimetres).
@@ -46,15 +55,26 @@ struct GpsFusionOptions {
 
 struct GpsFusionReport {
   std::size_t fixes_total = 0;
-  std::size_t fixes_used = 0;                   ///< accepted updates (+ the fix that initialized the filter)
-  std::size_t fixes_rejected_quality = 0;       ///< not RTK fixed / float (with rtk_only)
-  std::size_t fixes_rejected_gate = 0;          ///< rejected by the filter's chi-square gate
+  std::size_t fixes_used = 0;              ///< accepted updates (+ the fix that initialized the filter)
+  std::size_t fixes_rejected_quality = 0;  ///< not RTK fixed / float (with rtk_only)
+  std::size_t fixes_rejected_gate = 0;     ///< rejected by the filter's chi-square gate
+  /// The gated fixes: when, and how far from the filter's antenna position [m].
+  struct RejectedFix {
+    double stamp = 0.0;
+    double distance_m = 0.0;
+    double sigma_m = 0.0;  ///< the fix's own (per-axis mean)
+  };
+  std::vector<RejectedFix> rejected;
+  std::size_t restarts = 0;  ///< times the filter restarted on the fixes (restart_after_rejections)
   std::size_t fixes_outside_odometry = 0;       ///< before the first or after the last odometry stamp
   std::size_t fixes_before_initialization = 0;  ///< usable fixes before the filter started
   double initialization_time = 0.0;             ///< stamp at which the filter started [s]
   std::vector<TimeGap> dropouts;                ///< intervals > dropout_threshold_s without a used fix
   OdometryReport odometry;
 };
+
+/// One line per fact worth a warning in the report: the gated fixes (the first few of them) and restarts.
+std::vector<std::string> gps_fusion_warnings(const GpsFusionReport& report);
 
 struct GpsFusionResult {
   /// The filtered car pose with its (x, y, yaw) covariance at every odometry stamp after initialization.

@@ -119,6 +119,7 @@ void OdometryIntegrator::step_to(const Rate& speed, double wheel_yaw_rate) {
   step.stamp0 = a;
   step.stamp1 = b;
   step.ds = 0.5 * (last_speed_.value + speed.value) * dt;  // exact for a speed linear between samples
+  step.bridged = dt > options_.max_gap_s;
   step.dyaw = options_.yaw_rate_source == OdometryOptions::YawRateSource::kGyro
                   ? gyro_integral(a, b)
                   : 0.5 * (last_wheel_yaw_rate_ + wheel_yaw_rate) * dt;
@@ -191,6 +192,10 @@ OdometryIncrement increment_between(std::span<const OdometryStep> steps, double 
     const double fraction = (hi - lo) / it->dt();
     inc.ds += fraction * it->ds;
     inc.dyaw += fraction * it->dyaw;
+    if (it->bridged) {
+      inc.bridged_s += hi - lo;
+      inc.longest_bridged_step_s = std::max(inc.longest_bridged_step_s, it->dt());
+    }
   }
   return inc;
 }

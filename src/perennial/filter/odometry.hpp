@@ -44,14 +44,19 @@ struct OdometryStep {
   double stamp1 = 0.0;  ///< end [s]
   double ds = 0.0;      ///< distance travelled forward (signed) [m]
   double dyaw = 0.0;    ///< heading change [rad]
+  /// The step bridges a wheel-speed gap (longer than OdometryOptions::max_gap_s): its distance is a guess
+  /// from the speeds at its two ends, not a measurement.
+  bool bridged = false;
   [[nodiscard]] double dt() const { return stamp1 - stamp0; }
 };
 
 /// The increment over an arbitrary time interval (prediction input of the filter).
 struct OdometryIncrement {
-  double ds = 0.0;    ///< [m]
-  double dyaw = 0.0;  ///< [rad]
-  double dt = 0.0;    ///< [s]
+  double ds = 0.0;                      ///< [m]
+  double dyaw = 0.0;                    ///< [rad]
+  double dt = 0.0;                      ///< [s]
+  double bridged_s = 0.0;               ///< of dt, the time inside bridged steps (no wheel speeds) [s]
+  double longest_bridged_step_s = 0.0;  ///< the whole length of the longest bridged step it touches [s]
 };
 
 /// What happened while integrating: counts and the gaps of each stream.

@@ -65,9 +65,17 @@ void Scans::push_back(OccupancyVector v) {
   std::call_once(slot.once, [&] { slot.value = std::move(v); });
 }
 
+std::shared_ptr<const OccupancyVector> Scans::get(std::size_t k) const {
+  if (k >= stamps_.size()) throw std::out_of_range(fmt::format("scan {} of {}", k, stamps_.size()));
+  if (keep_ || !make_) return {slots_, &(*this)[k]};  // aliasing: the slots stay alive
+  made_->fetch_add(1, std::memory_order_relaxed);
+  return std::make_shared<const OccupancyVector>(make_(k));
+}
+
 const OccupancyVector& Scans::operator[](std::size_t k) const {
   if (k >= stamps_.size()) throw std::out_of_range(fmt::format("scan {} of {}", k, stamps_.size()));
   Slot& slot = (*slots_)[k];
+  if (!keep_ && make_) throw std::logic_error("Scans: not keeping the vectors made: read them with get()");
   // call_once: one thread makes the vector, the others wait; an exception leaves it to the next call.
   std::call_once(slot.once, [&] {
     slot.value = make_(k);
@@ -125,6 +133,7 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
       const filter::GpsFusionResult r =
           filter::fuse_gps_odometry(rec.wheel_speeds, rec.imu, rec.gps, recording.georeference(), g);
       in.rtk = r.trajectory;
+      for (std::string& w : filter::gps_fusion_warnings(r.report)) in.warnings.push_back(std::move(w));
       for (const auto& d : r.report.dropouts)
         in.warnings.push_back(
             fmt::format("GPS: no usable fix for {:.1f} s from t={:.3f}", d.duration(), d.start));

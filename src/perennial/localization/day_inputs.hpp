@@ -50,12 +50,19 @@ class Scans {
   [[nodiscard]] double stamp(std::size_t k) const { return stamps_.at(k); }
   [[nodiscard]] const std::vector<double>& stamps() const { return stamps_; }
   /// Scan k, made now if it was not (throws what the making throws, e.g. InputError; a later call tries
-  /// again).
+  /// again). Not keeping, only for scans pushed by hand (std::logic_error otherwise: use get()).
   const OccupancyVector& operator[](std::size_t k) const;
   [[nodiscard]] const OccupancyVector& front() const { return (*this)[0]; }
   [[nodiscard]] const OccupancyVector& back() const { return (*this)[size() - 1]; }
   /// Scans made by the function so far (not those pushed).
   [[nodiscard]] std::size_t made() const { return made_ ? made_->load() : 0; }
+  /// Whether a vector made is kept (the default: the experiment's cases share them). A single drive that
+  /// reads each scan once keeps none (set_keep(false)), so its memory does not grow with the drive; then
+  /// only get() reads scans not pushed.
+  void set_keep(bool keep) { keep_ = keep; }
+  [[nodiscard]] bool keeps() const { return keep_; }
+  /// Scan k: the kept vector, or (not keeping) a fresh one the caller owns.
+  [[nodiscard]] std::shared_ptr<const OccupancyVector> get(std::size_t k) const;
 
   class const_iterator {
    public:
@@ -107,6 +114,7 @@ class Scans {
   std::shared_ptr<std::deque<Slot>> slots_ = std::make_shared<std::deque<Slot>>();
   Make make_;
   std::shared_ptr<std::atomic<std::size_t>> made_;
+  bool keep_ = true;
 };
 
 struct DayInputs {

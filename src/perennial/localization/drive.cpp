@@ -128,10 +128,10 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
       }
     // Only a revolution whose points are used is decoded (in.scans makes it on first access); the others
     // take the same outcome from their stamp alone.
-    const OccupancyVector* scan = nullptr;
+    std::shared_ptr<const OccupancyVector> scan;
     if (localizer->scan_due(stamp)) {
       const auto t_scan = Clock::now();
-      scan = &in.scans[k];
+      scan = in.scans.get(k);
       on_demand_s += std::chrono::duration<double>(Clock::now() - t_scan).count();
     }
     const ScanOutcome o =
@@ -205,7 +205,8 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
 
 DriveResult run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
                       const DriveOptions& options) {
-  const DayInputs inputs = load_day_inputs(day_dir, options.localizer, options.ground_truth);
+  DayInputs inputs = load_day_inputs(day_dir, options.localizer, options.ground_truth);
+  inputs.scans.set_keep(false);  // each scan is read once: memory bounded by the map, not the drive
   return localize_day(inputs, map_dir, options);
 }
 

@@ -67,6 +67,8 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "longest_rejection_run" << YAML::Value << s.counters.longest_rejection_run;
   out << YAML::Key << "map_updates" << YAML::Value << s.counters.map_updates;
   out << YAML::Key << "map_cells_changed" << YAML::Value << s.counters.cells_changed;
+  out << YAML::Key << "map_updates_withheld" << YAML::Value << s.counters.updates_withheld;
+  out << YAML::Key << "odometry_gaps" << YAML::Value << s.counters.odometry_gaps;
   out << YAML::Key << "matches_map_out_of_date" << YAML::Value << s.counters.map_out_of_date;
   out << YAML::Key << "lost" << YAML::Value << s.counters.lost;
   out << YAML::Key << "recoveries" << YAML::Value << s.counters.recoveries;

@@ -1,5 +1,7 @@
 #include "perennial/localization/localizer.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -51,6 +53,25 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
 void Localizer::predict(const filter::OdometryIncrement& inc) {
   if (inc.dt <= 0.0 && inc.ds == 0.0 && inc.dyaw == 0.0) return;
   filter_.predict(inc.ds, inc.dyaw, inc.dt);
+  // Wheel speeds missing: dead reckoning over a guessed distance. Past max_odometry_gap_s the estimate
+  // cannot be trusted: lost, so the recovery searches wide and no map update is written meanwhile.
+  // The gap's length is known from its first moment (the step spans it): its distance is a guess
+  // throughout, so the first scan inside it is already doubtful.
+  if (inc.bridged_s > 0.0) {
+    if (inc.longest_bridged_step_s > options_.max_odometry_gap_s && !gap_declared_) {
+      gap_declared_ = true;
+      ++counters_.odometry_gaps;
+      trusted_run_ = 0;
+      if (options_.integrity.enabled && integrity_.state() != IntegrityState::kLost) {
+        const std::string reason = fmt::format("no wheel speeds for {:.1f} s", inc.longest_bridged_step_s);
+        integrity_.declare_lost(reason);
+        ++counters_.lost;
+        lost_events_.push_back({last_match_stamp_, last_match_stamp_, reason, 0.0, false, 0});
+      }
+    }
+  } else {
+    gap_declared_ = false;
+  }
   distance_since_match_ += std::abs(inc.ds);
   distance_since_update_ += std::abs(inc.ds);
   if (integrity_.state() == IntegrityState::kLost && !lost_events_.empty())
@@ -210,13 +231,23 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     if (!was_lost && a.state == IntegrityState::kLost) {
       ++counters_.lost;
       lost_events_.push_back({stamp, stamp, a.reason, 0.0, false, 0});
+      trusted_run_ = 0;
     }
   }
+  // After a lost event the map waits for a run of clean matches: a recovery can settle a few cells off.
+  if (trusted_run_ < options_.update_resume_after_matches)
+    trusted_run_ =
+        out.accepted && !suspicious && integrity_.state() == IntegrityState::kTracking ? trusted_run_ + 1 : 0;
 
   // Map update (sections V-A, V-B): every update_every_m, at the estimated pose, only after a good match,
   // never while the vehicle may be lost (a wrong pose would write the scan into the wrong cells).
-  if (options_.update != UpdateMode::kNone && out.accepted && !suspicious &&
-      integrity_.state() != IntegrityState::kLost && distance_since_update_ >= options_.update_every_m) {
+  const bool update_due = options_.update != UpdateMode::kNone && out.accepted && !suspicious &&
+                          integrity_.state() != IntegrityState::kLost &&
+                          distance_since_update_ >= options_.update_every_m;
+  const bool trusted = trusted_run_ >= options_.update_resume_after_matches &&
+                       position_sigma_m() <= options_.update_max_position_sigma_m;
+  if (update_due && !trusted) ++counters_.updates_withheld;
+  if (update_due && trusted) {
     map::MapUpdateOptions u = options_.map_update;
     u.respect_mask = options_.update == UpdateMode::kMasked;
     const auto t3 = Clock::now();
@@ -316,6 +347,14 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   rejection_run_ = 0;
   distance_since_update_ = 0.0;
   return true;
+}
+
+double Localizer::position_sigma_m() const {
+  // The larger axis of the position's covariance ellipse.
+  const Eigen::Matrix2d P = filter_.pose_covariance().topLeftCorner<2, 2>();
+  const double mean = 0.5 * (P(0, 0) + P(1, 1));
+  const double half_diff = 0.5 * (P(0, 0) - P(1, 1));
+  return std::sqrt(std::max(mean + std::sqrt(half_diff * half_diff + P(0, 1) * P(0, 1)), 0.0));
 }
 
 void Localizer::finish(double stamp) {

@@ -6,6 +6,7 @@
 // option (LocalizerOptions::matcher_kind): the paper's eq. 1 or the likelihood field, with the same
 // filter, gate, integrity monitor and map update around either. No file I/O here: the drive pipeline
 // (drive.hpp) feeds it.
+#include <limits>
 #include <memory>
 #include <optional>
 #include <random>
@@ -63,6 +64,9 @@ struct LocalizerCounters {
   std::size_t lost = 0;                   ///< times the integrity monitor declared the vehicle lost
   std::size_t recoveries = 0;             ///< ... and a wide search found it again
   std::size_t map_out_of_date = 0;  ///< matches judged "map out of date" (index low, fixed structures agree)
+  std::size_t odometry_gaps = 0;    ///< wheel-speed gaps longer than max_odometry_gap_s (each declares lost)
+  /// Map updates due but not written: the pose was not trusted (after a lost event, or its sigma too large).
+  std::size_t updates_withheld = 0;
 };
 
 class Localizer {
@@ -108,6 +112,7 @@ class Localizer {
   /// The end of every scan, matched or not: the filter's pose and state into `out`, the cache's scan count.
   ScanOutcome finish_scan(ScanOutcome& out);
   /// One wide-search attempt of a lost localizer; true when it found the vehicle.
+  [[nodiscard]] double position_sigma_m() const;
   bool try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp);
   void track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out);
   /// The sub-map holding the square of `radius` around `center`: the kept one when it holds it and the map
@@ -131,6 +136,9 @@ class Localizer {
   bool first_scan_ = true;
   std::size_t rejection_run_ = 0;
   std::size_t gated_run_ = 0;
+  bool gap_declared_ = false;  // the current wheel-speed gap already declared the vehicle lost
+  // Consecutive trusted matches since the vehicle was last lost (update_resume_after_matches); starts full.
+  std::size_t trusted_run_ = std::numeric_limits<std::size_t>::max();
   LocalizerCounters counters_;
   StageTimes times_;
   std::size_t sub_maps_assembled_ = 0;

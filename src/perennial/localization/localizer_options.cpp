@@ -39,6 +39,8 @@ void LocalizerOptions::validate() const {
   if (!(yield_min_score >= 0.0)) throw OptionsError("yield_min_score must be >= 0");
   if (!(submap_margin_m >= 0.0) || !(submap_reuse_m >= 0.0))
     throw OptionsError("submap_margin_m and submap_reuse_m must be >= 0");
+  if (!(max_odometry_gap_s > 0.0)) throw OptionsError("max_odometry_gap_s must be > 0");
+  if (!(update_max_position_sigma_m > 0.0)) throw OptionsError("update_max_position_sigma_m must be > 0");
   integrity.validate();
   recovery.search.validate();
   if (!(recovery.attempt_every_s >= 0.0)) throw OptionsError("recovery attempt_every_s must be >= 0");

@@ -64,6 +64,16 @@ struct LocalizerOptions {
   /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
   std::size_t max_points = 6000;
   double divergence_m = 1.0;  ///< "diverged" when the position error ever exceeds this [m]
+  /// No wheel speeds for longer than this [s] (a bridged odometry step, filter::OdometryStep::bridged):
+  /// the prediction is a guess, and the vehicle is declared lost (the recovery's wide searches find it
+  /// again). Measured on a simulated day with 14 s of wheel speeds cut: the estimate left by 0.8 m within
+  /// 0.7 s and by 45 m before the speeds came back.
+  double max_odometry_gap_s = 1.0;
+  /// The map is updated only from a pose the localizer trusts (beyond the paper): after the vehicle was
+  /// lost, not before this many consecutive matches are accepted, unsuspicious and judged "tracking" ...
+  std::size_t update_resume_after_matches = 10;
+  /// ... and never while the filter's position sigma (the larger axis) exceeds this [m].
+  double update_max_position_sigma_m = 0.2;
   /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Measured: 1 m /
   /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
   /// three); 0.3 m / 2 deg does not, but cannot absorb an RTK start more than ~1 m off (day 4 of seed 1).

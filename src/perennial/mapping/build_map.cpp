@@ -152,6 +152,7 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
       throw InputError(fmt::format("{}: the odometry+GPS filter could not run: {}", where, e.what()));
     }
     report.fusion = fused.report;
+    for (const std::string& w : filter::gps_fusion_warnings(fused.report)) spdlog::warn("{}: {}", where, w);
     if (fused.trajectory.empty())
       throw InputError(fmt::format("{}: the odometry+GPS filter gave no pose", where));
   }
