@@ -1,17 +1,11 @@
 #!/usr/bin/env bash
-# Installs the dependencies, builds and runs the whole test suite: once optimised, once under
-# AddressSanitizer + UndefinedBehaviorSanitizer. Usage: scripts/test.sh [--no-sanitizers]
+# The README's test command: installs the dependencies, builds the CLI and the whole test suite (optimised)
+# and runs every test. The benchmarks are not built here (they are built and run by their own commands);
+# the sanitizer suite is scripts/sanitizers.sh, which CI runs after this one (.ci/run).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs=$(nproc)
-
 cmake --preset release >/dev/null
-cmake --build --preset release -j "$jobs"
+cmake --build --preset release -j "$jobs" --target perennial_cli perennial_tests
 ctest --preset release
-
-if [ "${1:-}" != "--no-sanitizers" ]; then
-  cmake --preset asan >/dev/null
-  cmake --build --preset asan -j "$jobs"
-  ctest --preset asan
-fi
