@@ -80,7 +80,8 @@ target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION
 # The thin CLI: each subcommand in its own file, registered at start-up.
 file(GLOB PERENNIAL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/perennial/*.cpp)
 add_executable(perennial_cli ${PERENNIAL_CLI_SOURCES})
-set_target_properties(perennial_cli PROPERTIES OUTPUT_NAME perennial)
+# The CLI's units each include CLI11 (header-only, ~6 s of compile a unit): compiled as a few unity units.
+set_target_properties(perennial_cli PROPERTIES OUTPUT_NAME perennial UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
 target_link_libraries(perennial_cli PRIVATE perennial perennial_flags CLI11::CLI11 yaml-cpp)
 
 if(PERENNIAL_BUILD_TESTS)

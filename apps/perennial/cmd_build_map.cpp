@@ -125,7 +125,7 @@ void run_build_map(BuildMapArgs a) {
   if (!a.out.empty()) fmt::print("map folder: {}\n", a.out);
 }
 
-const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
+const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
   auto args = std::make_shared<BuildMapArgs>();
   auto& o = args->options;
   CLI::App* cmd =

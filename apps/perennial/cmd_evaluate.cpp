@@ -94,7 +94,7 @@ void run_map(const EvaluateArgs& a) {
              100.0 * r.spurious_share());
 }
 
-const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
+const perennial::cli::RegisterCommand kRegisterEvaluate([](CLI::App& app) {
   auto args = std::make_shared<EvaluateArgs>();
   CLI::App* cmd = app.add_subcommand("evaluate", "Benchmark metrics of trajectories and maps");
   cmd->require_subcommand(1);

@@ -28,7 +28,7 @@ void run(experiment::ExperimentOptions& o, const std::string& world) {
   fmt::print("\nwrote {}\n      {}\n", r.summary_csv.string(), r.report_html.string());
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterExperiment([](CLI::App& app) {
   auto o = std::make_shared<experiment::ExperimentOptions>();
   auto world = std::make_shared<std::string>();
   auto* cmd = app.add_subcommand(

@@ -29,7 +29,7 @@ void run(const ExportArgs& a) {
       static_cast<double>(r.bytes) / 1e6, s);
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterExport([](CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
   auto* cmd =
       app.add_subcommand("export", "Write a day folder as a ROS recording (.bag: ROS 1, .mcap: ROS 2)");

@@ -143,7 +143,7 @@ void run(const GroundTruthArgs& a) {
   fmt::print("wrote {} ({} poses)\n", out, r.trajectory.size());
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterGroundtruth([](CLI::App& app) {
   auto args = std::make_shared<GroundTruthArgs>();
   auto* cmd =
       app.add_subcommand("groundtruth", "Odometry + RTK-GPS Kalman filter of a drive (its ground truth)");

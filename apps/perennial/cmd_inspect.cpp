@@ -82,7 +82,7 @@ void run(const InspectArgs& a) {
   }
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterInspect([](CLI::App& app) {
   auto args = std::make_shared<InspectArgs>();
   auto* cmd = app.add_subcommand("inspect",
                                  "What a recording holds (ROS 1 bag, rosbag2, MCAP): topics, counts, "

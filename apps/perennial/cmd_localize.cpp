@@ -228,7 +228,7 @@ void run(LocalizeArgs& a) {
   run_day(a);
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterLocalize([](CLI::App& app) {
   auto args = std::make_shared<LocalizeArgs>();
   auto* cmd = app.add_subcommand(
       "localize", "Map-matching localization of one drive with a Kalman filter (paper section V)");

@@ -117,7 +117,7 @@ void run_prune(const MapArgs& a) {
              static_cast<double>(s.bytes_removed) / 1e6);
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterMap([](CLI::App& app) {
   auto* map_cmd = app.add_subcommand("map", "Inspect and export tiled maps");
   map_cmd->require_subcommand(1);
   auto args = std::make_shared<MapArgs>();

@@ -35,7 +35,7 @@ void run_from_geojson(const MaskArgs& a) {
              s.tiles, a.map_dir);
 }
 
-struct LearnArgs {
+struct MaskLearnArgs {
   std::string map_dir;
   std::vector<std::string> days;
   std::vector<std::string> trajectories;
@@ -43,7 +43,7 @@ struct LearnArgs {
   map::StationarityOptions options;
 };
 
-void run_learn(const LearnArgs& a) {
+void run_learn(const MaskLearnArgs& a) {
   a.options.validate();
   if (!a.trajectories.empty() && a.trajectories.size() != a.days.size())
     throw OptionsError(fmt::format("mask learn: {} --trajectory for {} days (give one per day, or none)",
@@ -94,13 +94,13 @@ void run_learn(const LearnArgs& a) {
              m.tiles);
 }
 
-struct EvaluateArgs {
+struct MaskEvaluateArgs {
   std::string map_dir;
   std::string truth;
   map::MaskEvaluationOptions options;
 };
 
-void run_evaluate(const EvaluateArgs& a) {
+void run_evaluate(const MaskEvaluateArgs& a) {
   const map::TileStore store = map::TileStore::open(a.map_dir);
   std::vector<map::Polygon> fixed, other;
   fs::path world_yaml;
@@ -132,7 +132,7 @@ void run_evaluate(const EvaluateArgs& a) {
       e.precision(), e.static_precision(), e.recall(), e.truth_cells, e.recall_near());
 }
 
-const RegisterCommand kRegister([](CLI::App& app) {
+const RegisterCommand kRegisterMask([](CLI::App& app) {
   auto* mask = app.add_subcommand("mask", "Fixed-structure masks (paper section V-B)");
   mask->require_subcommand(1);
   auto args = std::make_shared<MaskArgs>();
@@ -151,7 +151,7 @@ const RegisterCommand kRegister([](CLI::App& app) {
   geo->add_flag("--replace", args->options.replace, "Clear the existing mask of the touched tiles first");
   geo->callback([args] { run_from_geojson(*args); });
 
-  auto learn_args = std::make_shared<LearnArgs>();
+  auto learn_args = std::make_shared<MaskLearnArgs>();
   auto* learn = mask->add_subcommand(
       "learn",
       "Learn each cell's stationarity from day folders (statistics kept in MAP/stationarity) and rewrite the "
@@ -180,7 +180,7 @@ const RegisterCommand kRegister([](CLI::App& app) {
   learn->add_flag("--again", learn_args->again, "Count a day already learned once more");
   learn->callback([learn_args] { run_learn(*learn_args); });
 
-  auto eval_args = std::make_shared<EvaluateArgs>();
+  auto eval_args = std::make_shared<MaskEvaluateArgs>();
   auto* eval = mask->add_subcommand(
       "evaluate", "Precision and recall of MAP's mask against a simulated world's structures");
   eval->add_option("MAP", eval_args->map_dir, "Map folder (with map.yaml)")->required();

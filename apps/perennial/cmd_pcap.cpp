@@ -19,7 +19,7 @@ namespace {
 
 using namespace perennial::sensor;
 
-struct ExportArgs {
+struct PcapExportArgs {
   std::string pcap;
   std::string out_dir;
   std::string calibration;
@@ -32,7 +32,7 @@ struct ExportArgs {
   bool complete_only = false;
 };
 
-void run_export(const ExportArgs& a) {
+void run_export(const PcapExportArgs& a) {
   static const std::map<std::string, ReturnSelection> kReturns = {{"all", ReturnSelection::kAll},
                                                                   {"strongest", ReturnSelection::kStrongest},
                                                                   {"last", ReturnSelection::kLast},
@@ -74,7 +74,7 @@ void run_export(const ExportArgs& a) {
       << fmt::format("gaps: {}\n", s.gaps) << fmt::format("output: {}\n", a.out_dir);
 }
 
-struct PositionsArgs {
+struct PcapPositionsArgs {
   std::string pcap;
   int port = vlp16_position::kPort;
 };
@@ -101,7 +101,7 @@ std::string time_text(const RmcSentence& r) {
 }
 
 // CSV of every position packet on stdout; the summary on stderr, so the CSV can be redirected.
-void run_positions(const PositionsArgs& a) {
+void run_positions(const PcapPositionsArgs& a) {
   const std::vector<PositionPacket> packets =
       read_position_packets(a.pcap, static_cast<std::uint16_t>(a.port));
   std::cout << "record,record_time,sensor_time,pps,date,utc_time,status,latitude_deg,longitude_deg,speed_mps,"
@@ -143,10 +143,10 @@ void run_positions(const PositionsArgs& a) {
     std::cerr << fmt::format("first problem: record {}: {}\n", first_problem->record, first_problem->problem);
 }
 
-const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
+const perennial::cli::RegisterCommand kRegisterPcap([](CLI::App& app) {
   CLI::App* pcap = app.add_subcommand("pcap", "Velodyne VLP-16 recordings (pcap)");
   pcap->require_subcommand(1);
-  auto args = std::make_shared<ExportArgs>();
+  auto args = std::make_shared<PcapExportArgs>();
   CLI::App* exp =
       pcap->add_subcommand("export", "Write each revolution as a binary PCD (x y z intensity ring time)");
   exp->add_option("pcap", args->pcap, "VLP-16 pcap file")->required()->check(CLI::ExistingFile);
@@ -173,7 +173,7 @@ const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
                 "Skip the partial first/last revolutions and those with gaps");
   exp->callback([args] { run_export(*args); });
 
-  auto positions = std::make_shared<PositionsArgs>();
+  auto positions = std::make_shared<PcapPositionsArgs>();
   CLI::App* pos = pcap->add_subcommand(
       "positions", "Print the position packets (GPS RMC fixes, PPS state) as CSV; a summary on stderr");
   pos->add_option("pcap", positions->pcap, "Velodyne pcap file")->required()->check(CLI::ExistingFile);

@@ -54,7 +54,7 @@ void run_simulate(const SimulateArgs& a) {
     }
 }
 
-const perennial::cli::RegisterCommand kRegister([](CLI::App& app) {
+const perennial::cli::RegisterCommand kRegisterSimulate([](CLI::App& app) {
   auto args = std::make_shared<SimulateArgs>();
   CLI::App* cmd = app.add_subcommand("simulate", "Simulate a campaign of drives in a changing parking lot");
   cmd->add_option("--out", args->out, "Output folder (world/, day-NN/, manifest.yaml)")->required();
