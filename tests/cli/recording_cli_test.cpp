@@ -40,7 +40,7 @@ class SimulatedDayAsBags : public ::testing::Test {
                          ("perennial_bags_" + std::to_string(std::random_device{}())));
     fs::remove_all(*root_);
     fs::create_directories(*root_);
-    simulate_with_truth_map((*root_), 2, 150, true);
+    simulate_with_truth_map((*root_), 2, 100, true);
     for (const char* ext : {"bag", "mcap"}) {
       const auto r = run_cli("export --dataset " + day2().string() + " --out " +
                              ((*root_) / ("day2." + std::string(ext))).string());

@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "../cli/run_cli.hpp"
+#include "../cli/simulated_truth_map.hpp"
 #include "../map/test_map_dir.hpp"
 #include "perennial/evaluation/tum.hpp"
 #include "perennial/map/tile_store.hpp"
@@ -28,18 +29,7 @@ struct ShortCampaign {
   testing::TempDir dir{"drive"};
   fs::path sim = dir.path / "sim";
   fs::path map = dir.path / "map";
-  ShortCampaign() {
-    auto r = testing::run_cli("simulate --out " + sim.string() + " --days 2 --route-length 120 --threads 2");
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-    const auto day = sensor::load_day_dataset(sim / "day-01");
-    std::vector<filter::TimedPose> poses;
-    for (const auto& p : sensor::read_true_pose_csv(*day.files.true_pose))
-      poses.push_back({p.stamp, Pose2{p.x, p.y, p.yaw}});
-    evaluation::write_tum_file(dir.path / "truth.tum", poses);
-    r = testing::run_cli("build-map --dataset " + (sim / "day-01").string() + " --poses " +
-                         (dir.path / "truth.tum").string() + " --out " + map.string());
-    EXPECT_EQ(r.exit_code, 0) << r.output;
-  }
+  ShortCampaign() { testing::simulate_with_truth_map(dir.path, 2, 120, false); }
 };
 
 TEST(LocalizeDrive, TheNextDayLocalizesInEveryModeWithoutDiverging) {
