@@ -21,7 +21,7 @@ Vlp16PcapIndex::Vlp16PcapIndex(const std::filesystem::path& file, const Vlp16Pca
     Vlp16PcapReader reader(file, index);
     while (auto sweep = reader.next()) sweeps_.push_back(std::move(*sweep));
     stats_ = reader.stats();
-    packets_ = reader.packets();
+    packets_ = reader.take_packets();  // moved: one table, not two
   }
   const bool offsets = std::all_of(packets_.begin(), packets_.end(), [](const Vlp16PacketRef& p) {
     return p.payload_offset != UdpDatagram::kNoOffset;

@@ -14,7 +14,15 @@
 namespace perennial::sensor {
 
 Vlp16PcapReader::Vlp16PcapReader(const std::filesystem::path& file, const Vlp16PcapOptions& options)
-    : file_(file), options_(options), udp_(file), stream_(file.string(), options, SensorClockPolicy::kWarn) {}
+    : file_(file), options_(options), udp_(file), stream_(file.string(), options, SensorClockPolicy::kWarn) {
+  // The packet table holds every data packet of the drive: sized once from the file (a VLP-16 data record
+  // takes at least 1250 bytes: 16 of pcap header, 28 of IP/UDP, 1206 of payload), not grown by doubling.
+  if (options_.record_packets) {
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(file, ec);
+    if (!ec) packets_.reserve(static_cast<std::size_t>(bytes / 1250 + 16));
+  }
+}
 
 const Vlp16PcapStats& Vlp16PcapReader::stats() const {
   stats_ = stream_.stats();

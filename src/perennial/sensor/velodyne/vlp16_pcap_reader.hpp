@@ -41,6 +41,8 @@ class Vlp16PcapReader {
   /// The decoded data packets so far, in order (LidarRevolution::packets indexes them); empty unless
   /// Vlp16PcapOptions::record_packets.
   [[nodiscard]] const std::vector<Vlp16PacketRef>& packets() const { return packets_; }
+  /// The same, moved out (the reader keeps none).
+  [[nodiscard]] std::vector<Vlp16PacketRef> take_packets() { return std::move(packets_); }
 
  private:
   bool read_packet();  // false at end of file
