@@ -207,7 +207,9 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
   cmd->add_option("--loop-sigma", o.builder.loop_sigma_m,
                   "Elastic chain: sigma of a loop-closure fix (the earlier pass's error) [m]")
       ->capture_default_str();
-  cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")->capture_default_str();
+  cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")
+      ->check(perennial::cli::non_negative_integer())
+      ->capture_default_str();
   cmd->add_flag("--wait", o.cache.wait_for_lock,
                 "Another process is writing the map folder: wait for it (default: fail at once)");
   perennial::cli::add_topic_options(cmd, args->recording);

@@ -36,7 +36,9 @@ const RegisterCommand kRegisterExperiment([](CLI::App& app) {
       "The paper's experiment: simulate the days, build the day-1 map, localize every day in "
       "the three cases of the paper and case 4 (learned mask), write summary.csv and report/index.html");
   cmd->add_option("--days", o->days, "Days of the campaign")->capture_default_str();
-  cmd->add_option("--seed", o->seed, "Seed of the simulated campaign")->capture_default_str();
+  cmd->add_option("--seed", o->seed, "Seed of the simulated campaign")
+      ->check(perennial::cli::non_negative_integer())
+      ->capture_default_str();
   cmd->add_option("--world", *world, "World YAML (docs/world-format.md); default the built-in lot");
   cmd->add_option("--cases", o->cases,
                   "Cases to run (1 no update, 2 update, 3 update with mask, 4 update with learned mask)")

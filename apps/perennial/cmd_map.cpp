@@ -138,13 +138,13 @@ const RegisterCommand kRegisterMap([](CLI::App& app) {
   co->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
   co->add_option("N", args->generation, "Generation (see map log)")
       ->required()
-      ->check(CLI::NonNegativeNumber);
+      ->check(perennial::cli::non_negative_integer());
   co->add_option("--out", args->out, "New map folder (must not exist or be empty)")->required();
   co->callback([args] { run_checkout(*args); });
   auto* rb = map_cmd->add_subcommand("rollback", "Make HEAD a new generation holding an older one's tiles");
   rb->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
   rb->add_option("N", args->generation, "Generation to go back to (default: the parent of HEAD's drive)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(perennial::cli::non_negative_integer());
   rb->add_flag("--wait", args->wait, "Wait for another writer of the map instead of failing");
   rb->callback([args] { run_rollback(*args); });
   auto* pr = map_cmd->add_subcommand("prune", "Remove old generations and the files only they use");

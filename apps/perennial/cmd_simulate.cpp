@@ -38,6 +38,7 @@ void run_simulate(const SimulateArgs& a) {
         r.packets, r.gps.fixed, r.gps.floating, r.gps.missing, r.wall_seconds, elapsed);
     std::fflush(stdout);
   };
+  options.validate();  // before anything is printed or written
   fmt::print("simulating {} day(s) of '{}' ({} spaces) into {} with {} thread(s), seed {}\n", options.days,
              world.name, world.spaces.size(), a.out, options.threads, options.seed);
   const auto reports = sim::simulate_campaign(world, options, a.out);
@@ -60,6 +61,7 @@ const perennial::cli::RegisterCommand kRegisterSimulate([](CLI::App& app) {
   cmd->add_option("--out", args->out, "Output folder (world/, day-NN/, manifest.yaml)")->required();
   cmd->add_option("--days", args->options.days, "Number of days")->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "Random seed (same seed, same campaign)")
+      ->check(perennial::cli::non_negative_integer())  // CLI11 would wrap -1 to 2^64 - 1 silently
       ->capture_default_str();
   cmd->add_option("--world", args->world_file,
                   "World YAML file (docs/world-format.md); default: the built-in lot");

@@ -3,6 +3,7 @@
 // thin layer: parse arguments, build an options struct, call the library, print.
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace perennial::cli {
@@ -20,6 +21,17 @@ struct RegisterCommand {
     command_installers().push_back(std::move(installer));
   }
 };
+
+/// For unsigned options (seeds): CLI11 would wrap "-1" to 2^64 - 1 silently.
+inline CLI::Validator non_negative_integer() {
+  return CLI::Validator(
+      [](std::string& text) {
+        return text.find_first_not_of("0123456789") == std::string::npos && !text.empty()
+                   ? std::string()
+                   : "'" + text + "' is not a non-negative integer";
+      },
+      "UINT", "non-negative integer");
+}
 
 /// Set by a command callback to the process exit code it wants (0 by default).
 inline int& exit_code() {

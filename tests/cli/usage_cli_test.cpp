@@ -1,0 +1,42 @@
+// The command line's usage errors, as a new user meets them: one line saying what is wrong, exit 64,
+// nothing done before the check.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "run_cli.hpp"
+
+namespace perennial::testing {
+namespace {
+
+TEST(UsageCli, AMisspelledCommandIsUnknownAndTheNearestIsSuggested) {
+  const auto r = run_cli("simulte --out /tmp/never");
+  EXPECT_EQ(r.exit_code, 64) << r.output;
+  EXPECT_NE(r.output.find("unknown command 'simulte'; did you mean 'simulate'?"), std::string::npos)
+      << r.output;
+  const auto far = run_cli("zzzzzz");
+  EXPECT_EQ(far.exit_code, 64) << far.output;
+  EXPECT_EQ(far.output.find("did you mean"), std::string::npos) << far.output;
+}
+
+TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
+  const std::filesystem::path out = std::filesystem::temp_directory_path() / "perennial_usage_never";
+  std::filesystem::remove_all(out);
+  auto r = run_cli("simulate --out " + out.string() + " --days -3");
+  EXPECT_EQ(r.exit_code, 64) << r.output;
+  EXPECT_EQ(r.output.find("simulating"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // An unsigned seed is not wrapped: -1 is refused, not 18446744073709551615.
+  r = run_cli("simulate --out " + out.string() + " --seed -1");
+  EXPECT_EQ(r.exit_code, 64) << r.output;
+  EXPECT_NE(r.output.find("'-1' is not a non-negative integer"), std::string::npos) << r.output;
+  r = run_cli("experiment --seed -1 --out " + out.string());
+  EXPECT_EQ(r.exit_code, 64) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  // Usage errors of the parser itself are 64 too; --help is not an error.
+  EXPECT_EQ(run_cli("simulate").exit_code, 64);
+  EXPECT_EQ(run_cli("simulate --help").exit_code, 0);
+}
+
+}  // namespace
+}  // namespace perennial::testing
