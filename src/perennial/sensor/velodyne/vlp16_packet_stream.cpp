@@ -68,7 +68,7 @@ double Vlp16PacketStream::packet_time(std::uint32_t us_past_hour, double receive
       } else {
         spdlog::warn(
             "{}: the sensor clock is {:.3f} s off the recorder's (not GPS-synchronized?); "
-            "TimeSource::kRecorder aligns it",
+            "the recorder's clock aligns it (pcap export --time-source recorder)",
             source_, off);
       }
     }
