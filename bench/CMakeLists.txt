@@ -7,7 +7,8 @@ file(GLOB PERENNIAL_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/
 foreach(src ${PERENNIAL_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  if(name STREQUAL "localization_bench" OR name STREQUAL "recording_bench")
+  if(name STREQUAL "localization_bench" OR name STREQUAL "recording_bench" OR
+     name STREQUAL "carmen_bench")
     target_link_libraries(${name} PRIVATE perennial perennial_flags)
   else()
     target_link_libraries(${name} PRIVATE perennial perennial_flags benchmark::benchmark benchmark::benchmark_main)

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <sstream>
 
@@ -170,9 +171,16 @@ struct ExcerptRun {
   ScanRecord last;  ///< the latest-stamped scan
 };
 
+struct ExcerptSettings {
+  bool laser_poses = true;                           ///< BuildMapOptions::carmen_poses_are_laser_poses
+  std::function<void(LocalizerOptions&)> adjust;     ///< on carmen_localizer_options
+  std::size_t freeze_every = 0;                      ///< freeze_odometry (0: none)
+};
+
 /// Map from the GMapping poses of the excerpt, localization of its scans from the first reference pose
 /// (with the likelihood-field matcher, or eq. 1's).
-ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool likelihood = false) {
+ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool likelihood = false,
+                            const ExcerptSettings& settings = {}) {
   const std::string text = excerpt_text(name, scans);
   std::istringstream log_text(text);
   const mapping::CarmenLog log = mapping::read_carmen_log(log_text, name);
@@ -185,13 +193,16 @@ ExcerptRun localize_excerpt(const std::string& name, std::size_t scans, bool lik
   mapping::BuildMapOptions bo;
   bo.grid.resolution_m = 0.05;
   bo.poses = poses;
+  bo.carmen_poses_are_laser_poses = settings.laser_poses;
   (void)mapping::build_map_from_carmen(log, map_dir, bo);
 
   LocalizerOptions base;
   base.matcher_kind =
       likelihood ? matching::MatcherKind::kLikelihoodField : matching::MatcherKind::kMatchingIndex;
-  const LocalizerOptions lo = carmen_localizer_options(base);
-  const CarmenInputs in = carmen_inputs_from_log(log, name + ".clf", lo);
+  LocalizerOptions lo = carmen_localizer_options(base);
+  if (settings.adjust) settings.adjust(lo);
+  CarmenInputs in = carmen_inputs_from_log(log, name + ".clf", lo);
+  if (settings.freeze_every > 0) (void)freeze_odometry(in.day.odometry, settings.freeze_every, 7);
   const filter::Trajectory reference = mapping::read_pose_file(poses);
   DriveOptions d;
   d.localizer = lo;
@@ -263,7 +274,15 @@ TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoop
   // The likelihood field had its own localization loop (localize_carmen_likelihood) before it became a
   // matcher of the Localizer. That loop's trajectory of the first 420 scans of fr079 (`perennial localize
   // --matcher likelihood`, trajectory.tum): 419 scans matched and accepted, one gate yield, last pose:
-  const ExcerptRun r = localize_excerpt("fr079", 420, /*likelihood=*/true);
+  // With that loop's settings: the reference poses as robot poses, the field per sub-map, random poses at every match.
+  ExcerptSettings old;
+  old.laser_poses = false;
+  old.adjust = [](LocalizerOptions& o) {
+    o.static_map_field = false;
+    o.odometry_fault_check = false;
+    o.likelihood.local_first = false;
+  };
+  const ExcerptRun r = localize_excerpt("fr079", 420, /*likelihood=*/true, old);
   EXPECT_EQ(r.counters.scans, 419u);
   EXPECT_EQ(r.counters.accepted, 419u);
   EXPECT_EQ(r.counters.gate_yields, 1u);
@@ -271,6 +290,45 @@ TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoop
   EXPECT_NEAR(r.last.estimate.x, -16.543792, 1e-6);
   EXPECT_NEAR(r.last.estimate.y, 1.013268, 1e-6);
   EXPECT_NEAR(r.last.estimate.yaw, 2.0 * std::atan2(0.997320575, 0.073155110), 1e-8);  // TUM qz, qw
+}
+
+TEST(CarmenInputsTest, FrozenOdometryReleasesTheMissedMotionInOneStep) {
+  std::vector<filter::OdometryStep> steps(40);
+  for (std::size_t i = 0; i < steps.size(); ++i) steps[i] = {0.1 * i, 0.1 * (i + 1), 0.05, 0.01};
+  const std::vector<filter::OdometryStep> before = steps;
+  const std::size_t made = freeze_odometry(steps, 10, 3);
+  EXPECT_EQ(made, 3u);  // at steps 5, 15 and 25 (7 more must follow)
+  double ds = 0.0, dyaw = 0.0;
+  std::size_t frozen = 0;
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    ds += steps[i].ds;
+    dyaw += steps[i].dyaw;
+    if (steps[i].ds == 0.0) ++frozen;
+    EXPECT_EQ(steps[i].stamp0, before[i].stamp0);
+  }
+  EXPECT_NEAR(ds, 40 * 0.05, 1e-12);  // nothing lost, nothing counted twice
+  EXPECT_NEAR(dyaw, 40 * 0.01, 1e-12);
+  EXPECT_GE(frozen, 3u * 2u);
+  EXPECT_LE(frozen, 3u * 6u);
+  EXPECT_EQ(steps[5].ds, 0.0);  // the first freeze starts at every / 2
+}
+
+/// Issue #16: real logs freeze the odometry for a few scans, then release the missed motion in one step
+/// (up to ~1 m and 85 deg). Injected into the excerpts every 25 scans (2-6 scans each): the localizer
+/// follows the scans through each freeze and does not count the released step again.
+TEST(CarmenLocalizeRealTest, InjectedOdometryFreezesAreSurvived) {
+  const bool sanitized = std::getenv("PERENNIAL_SANITIZED") != nullptr;
+  for (const std::string name : {"intel", "fr079"}) {
+    if (!std::filesystem::exists(kCarmen / (name + ".clf.bz2")))
+      GTEST_SKIP() << "needs " << (kCarmen / (name + ".clf.bz2")).string() << " (the shared carmen data)";
+    ExcerptSettings frozen;
+    frozen.freeze_every = 25;
+    const ExcerptRun r = localize_excerpt(name, sanitized ? 400 : 960, /*likelihood=*/true, frozen);
+    EXPECT_GT(r.reference.compared, sanitized ? 10u : 20u) << name;
+    EXPECT_EQ(r.reference.over_divergence, 0u) << name;
+    EXPECT_LT(r.reference.position_m.max, 0.5) << name;
+    EXPECT_GT(r.counters.odometry_faults, 0u) << name;
+  }
 }
 
 }  // namespace

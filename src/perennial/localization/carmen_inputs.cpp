@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <random>
 #include <string>
 
 #include "perennial/core/error.hpp"
@@ -141,8 +142,35 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     // (twice the field's distance cap) leaves it.
     o.submap_margin_m = 1.0;
     o.submap_reuse_m = 9.0;
+    // No map update: one field over the whole map at the start (LaMa's distance map is made once too),
+    // instead of 10-30 rebuilds a log at 28-48 ms each (docs/carmen.md).
+    o.static_map_field = true;
+    // The refinement from the prediction, the random poses only after a poor fit (docs/carmen.md).
+    o.likelihood.local_first = true;
+    // Frozen odometry, then the missed motion in one step (issue #16): the constant-velocity start.
+    o.odometry_fault_check = true;
   }
   return o;
+}
+
+std::size_t freeze_odometry(std::vector<filter::OdometryStep>& steps, std::size_t every, std::uint64_t seed) {
+  if (every == 0) return 0;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> length(2, 6);
+  std::size_t made = 0;
+  for (std::size_t i = every / 2; i + 7 < steps.size(); i += every) {
+    const std::size_t n = length(rng);
+    double ds = 0.0, dyaw = 0.0;
+    for (std::size_t k = i; k < i + n; ++k) {
+      ds += steps[k].ds;
+      dyaw += steps[k].dyaw;
+      steps[k].ds = steps[k].dyaw = 0.0;
+    }
+    steps[i + n].ds += ds;
+    steps[i + n].dyaw += dyaw;
+    ++made;
+  }
+  return made;
 }
 
 ReferenceComparison compare_with_reference(const std::vector<ScanRecord>& records,

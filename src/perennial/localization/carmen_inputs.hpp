@@ -9,6 +9,7 @@
 // lookup need time order; every scan keeps its own pose, so a relation on a late-stamped scan finds
 // exactly that scan's pose).
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <vector>
@@ -52,6 +53,11 @@ void restore_log_stamps(const CarmenInputs& inputs, DriveResult& result);
 /// field of sigma 0.05 m whose gate yields after one refusal on a good fit (carmen_inputs.cpp says why,
 /// with the measurements).
 LocalizerOptions carmen_localizer_options(LocalizerOptions base = {});
+
+/// Odometry faults as real logs have them (issue #16): every `every` steps (the first after `every` / 2),
+/// the odometry freezes for 2 to 6 steps (`seed` draws how many; their motion becomes 0) and the step after
+/// the freeze releases what they missed at once. Returns the freezes made.
+std::size_t freeze_odometry(std::vector<filter::OdometryStep>& steps, std::size_t every, std::uint64_t seed);
 
 /// The localized poses against reference poses of some scans (GMapping's, in the map's frame), at the
 /// exact stamps: how far the estimate is from where the map was built, and whether it ever diverged.

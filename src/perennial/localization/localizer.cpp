@@ -46,6 +46,66 @@ Localizer::Localizer(map::TileCache& cache, const LocalizerOptions& options, con
       }()) {
   options_.validate();
   filter_.initialize(initial_pose, options_.initial_covariance);
+  if (options_.static_map_field && options_.update == UpdateMode::kNone) use_whole_map();
+}
+
+void Localizer::use_whole_map() {
+  const std::vector<map::TileKey> keys = cache_.store().list();
+  if (keys.empty()) return;  // nothing to match on: sub-maps as usual (all unknown)
+  map::TileKey lo = keys.front(), hi = keys.front();
+  for (const map::TileKey& k : keys) {
+    lo = {std::min(lo.x, k.x), std::min(lo.y, k.y)};
+    hi = {std::max(hi.x, k.x), std::max(hi.y, k.y)};
+  }
+  const map::TileGrid& grid = cache_.grid();
+  const int n = grid.cells_per_side();
+  const map::CellIndex origin = grid.first_cell(lo);
+  const int w = (hi.x - lo.x + 1) * n, h = (hi.y - lo.y + 1) * n;
+  for (const map::TileKey& k : keys) (void)cache_.require(k);
+  const map::SubMap all = map::SubMap::assemble(cache_, origin, w, h);
+  // Cropped to the cells the map knows (a tile is 30 m, a room's map much less), plus the field's reach.
+  std::int64_t x0 = w, y0 = h, x1 = -1, y1 = -1;
+  for (std::int64_t iy = 0; iy < h; ++iy)
+    for (std::int64_t ix = 0; ix < w; ++ix)
+      if (all.occupancy(ix, iy) != map::kUnknownValue) {
+        x0 = std::min(x0, ix);
+        x1 = std::max(x1, ix);
+        y0 = std::min(y0, iy);
+        y1 = std::max(y1, iy);
+      }
+  if (x1 < 0) return;
+  const auto margin = static_cast<std::int64_t>(std::ceil(1.0 / grid.resolution())) + 2;  // 1 m
+  x0 = std::max<std::int64_t>(x0 - margin, 0);
+  y0 = std::max<std::int64_t>(y0 - margin, 0);
+  x1 = std::min<std::int64_t>(x1 + margin, w - 1);
+  y1 = std::min<std::int64_t>(y1 + margin, h - 1);
+  sub_map_ = map::SubMap::assemble(cache_, {origin.x + x0, origin.y + y0}, static_cast<int>(x1 - x0 + 1),
+                                   static_cast<int>(y1 - y0 + 1));
+  sub_map_valid_ = true;
+  ++sub_maps_assembled_;
+  matcher_->use_sub_map(sub_map_);
+  static_field_ = true;
+}
+
+Pose2 Localizer::start_of_match(const OccupancyVector& v, double stamp) {
+  const Pose2 predicted = filter_.pose();
+  if (!options_.odometry_fault_check || !have_match_ || motion_dt_ <= 0.0) return predicted;
+  const double dt = stamp - match_stamp_;
+  if (!(dt > 0.0) || dt > 1.0) return predicted;  // no recent motion to go on
+  // Constant velocity: the last two matches' motion, for this scan's time (a freeze is a few scans).
+  const double f = std::min(dt / motion_dt_, 3.0);
+  const Pose2 step{f * motion_.x, f * motion_.y, f * motion_.yaw};
+  const Pose2 moving = filter_at_match_.pose().compose(step);
+  const std::optional<double> at_odometry = matcher_->quick_fit(v, predicted);
+  const std::optional<double> at_moving = matcher_->quick_fit(v, moving);
+  if (!at_odometry || !at_moving || *at_moving < *at_odometry + options_.fault_margin) return predicted;
+  // The scan says the odometry is wrong since the last match (frozen, or releasing a frozen motion):
+  // forget it and predict that match's filter with the constant-velocity motion instead.
+  filter_ = filter_at_match_;
+  const double ds = std::copysign(std::hypot(step.x, step.y), step.x);
+  filter_.predict(ds, step.yaw, dt);
+  ++counters_.odometry_faults;
+  return filter_.pose();
 }
 
 void Localizer::predict(const filter::OdometryIncrement& inc) {
@@ -143,10 +203,15 @@ ScanOutcome Localizer::process(const OccupancyVector& scan, const std::optional<
 
 void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out) {
   const double stamp = v.stamp;
-  const Pose2 predicted = filter_.pose();
+  const Pose2 predicted = start_of_match(v, stamp);
   const double radius = options_.max_point_range_m + options_.submap_margin_m;
   const auto t1 = Clock::now();
-  const map::SubMap& sub = sub_map_around({predicted.x, predicted.y}, radius);
+  // The static field needs no sub-map; the integrity monitor reads one (without handing it to the matcher).
+  static const map::SubMap kNoSubMap;
+  const map::SubMap& sub =
+      static_field_ && !options_.integrity.enabled
+          ? kNoSubMap
+          : sub_map_around({predicted.x, predicted.y}, radius, /*for_matcher=*/!static_field_);
   const auto t2 = Clock::now();
   const matching::MatchResult m = matcher_->match(v, predicted, filter_.pose_covariance(), rng_);
   times_.sub_map += std::chrono::duration<double>(t2 - t1).count();
@@ -179,6 +244,16 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
   if (out.accepted) {
     ++counters_.accepted;
     rejection_run_ = 0;
+    if (options_.odometry_fault_check) {
+      const double dt = stamp - match_stamp_;
+      if (have_match_ && dt > 0.0) {
+        motion_ = filter_at_match_.pose().inverse().compose(filter_.pose());
+        motion_dt_ = dt;
+      }
+      filter_at_match_ = filter_;
+      match_stamp_ = stamp;
+      have_match_ = true;
+    }
   } else {
     counters_.longest_rejection_run = std::max(counters_.longest_rejection_run, ++rejection_run_);
   }
@@ -237,9 +312,14 @@ void Localizer::remember_for_overlap(const OccupancyVector& v, const Pose2& plac
   previous_match_stamp_ = stamp;
 }
 
-const map::SubMap& Localizer::sub_map_around(Vec2 center, double radius) {
+const map::SubMap& Localizer::sub_map_around(Vec2 center, double radius, bool for_matcher) {
   // The tiles of the disc count as used at every match (the cache's eviction sees the same use either way).
   cache_.require_disc(center, radius);
+  if (!for_matcher) {
+    // The matcher keeps its own (static) sub-map: this one is for the integrity monitor only.
+    integrity_sub_map_ = map::SubMap::assemble(cache_, center, radius);
+    return integrity_sub_map_;
+  }
   if (sub_map_valid_) {
     // Holds the square of `radius` around `center`, which is what SubMap::assemble(cache_, center, radius)
     // would make: same cells, same values.

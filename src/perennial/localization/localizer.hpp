@@ -63,6 +63,7 @@ struct LocalizerCounters {
   std::size_t lost = 0;                   ///< times the integrity monitor declared the vehicle lost
   std::size_t recoveries = 0;             ///< ... and a wide search found it again
   std::size_t map_out_of_date = 0;  ///< matches judged "map out of date" (index low, fixed structures agree)
+  std::size_t odometry_faults = 0;  ///< matches started from the constant-velocity pose, the odometry dropped
 };
 
 class Localizer {
@@ -102,6 +103,10 @@ class Localizer {
   [[nodiscard]] IntegrityState state() const { return integrity_.state(); }
   /// Sub-maps assembled so far (with submap_reuse_m > 0 fewer than matches).
   [[nodiscard]] std::size_t sub_maps_assembled() const { return sub_maps_assembled_; }
+  /// The matcher's random-pose searches so far (MapMatcher::searches).
+  [[nodiscard]] std::size_t matcher_searches() const { return matcher_->searches(); }
+  /// True when the matcher's field covers the whole map, made once (LocalizerOptions::static_map_field).
+  [[nodiscard]] bool static_field() const { return static_field_; }
 
  private:
   OccupancyVector thinned(const OccupancyVector& scan);
@@ -113,7 +118,13 @@ class Localizer {
   /// The sub-map holding the square of `radius` around `center`: the kept one when it holds it and the map
   /// has not changed since, else a new one, `submap_reuse_m` wider (LocalizerOptions::submap_reuse_m),
   /// handed to the matcher (MapMatcher::use_sub_map).
-  const map::SubMap& sub_map_around(Vec2 center, double radius);
+  /// for_matcher false: a fresh sub-map, not handed to the matcher (which keeps its static field).
+  const map::SubMap& sub_map_around(Vec2 center, double radius, bool for_matcher = true);
+  /// The whole map as one sub-map, handed to the matcher once (static_map_field).
+  void use_whole_map();
+  /// The prediction the match starts from: the filter's, or after an odometry fault (odometry_fault_check)
+  /// the constant-velocity one, the filter then re-predicted with that motion instead of the odometry's.
+  Pose2 start_of_match(const OccupancyVector& v, double stamp);
   /// Keeps `v`, placed at `placed`, for the next match's scan overlap (integrity evidence).
   void remember_for_overlap(const OccupancyVector& v, const Pose2& placed, double stamp);
 
@@ -141,6 +152,15 @@ class Localizer {
   double previous_match_stamp_ = 0.0;
   double last_recovery_attempt_ = 0.0;
   std::vector<LostEvent> lost_events_;
+  bool static_field_ = false;
+  map::SubMap integrity_sub_map_;  ///< static field with the integrity monitor on
+  /// The filter just after the last accepted match, its pose and stamp, and the motion between the last
+  /// two (odometry_fault_check: the constant-velocity prediction).
+  filter::PoseFilter filter_at_match_;
+  bool have_match_ = false;
+  Pose2 motion_;  ///< the last two accepted matches' relative pose (the later in the earlier's frame) ...
+  double motion_dt_ = 0.0;  ///< ... over this much drive time (0: none yet)
+  double match_stamp_ = 0.0;
 };
 
 }  // namespace perennial::localization

@@ -60,6 +60,16 @@ struct LocalizerOptions {
   /// (only a point beyond a fresh one's edge, more than submap_margin_m past the scan range, would read
   /// its cell instead of unknown). 0: no wider (kept only while the car stands). Must be >= 0.
   double submap_reuse_m = 6.0;
+  /// With no map update: the matcher's field (the likelihood matcher's distance transform) is made once,
+  /// over every tile of the map, when the localizer starts, and kept; no sub-map per match. false: per
+  /// sub-map (submap_reuse_m). Ignored with a map update (the map changes under the field).
+  bool static_map_field = false;
+  /// Odometry faults (a frozen odometry, then the missed motion released in one step): the match starts
+  /// from the odometry's prediction or from the last match's pose moved as the previous matches moved
+  /// (constant velocity), whichever the scan fits better by fault_margin (MapMatcher::quick_fit); when the
+  /// latter, the odometry since the last match is dropped for that motion. Needs a matcher with quick_fit.
+  bool odometry_fault_check = false;
+  double fault_margin = 0.05;
   /// Eq. 1 matcher only: the occupancy vector thinned to at most this many points (0: all). The
   /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
   std::size_t max_points = 6000;

@@ -48,6 +48,11 @@ struct BuildMapOptions {
   /// Given carmen poses are used for scans stamped within this of a pose [s] (no interpolation: the
   /// GMapping poses are ~3 s apart).
   double given_pose_tolerance_s = 1e-3;
+  /// Given carmen poses are the laser's (the FLASER message's first pose, which GMapping corrected), not
+  /// the robot centre's: each becomes the robot pose PARAM robot_frontlaser_offset behind it. Measured on
+  /// fr079 (offset -0.04 m, the one log with an offset) against its relations: its GMapping poses score
+  /// 0.0582 m as they are, 0.0456 m moved 0.04 m forward (to the robot centre), 0.0800 m moved back.
+  bool carmen_poses_are_laser_poses = true;
   void validate() const;
 
   static sensor::OccupancyVectorOptions default_occupancy() {

@@ -159,7 +159,8 @@ namespace {
 struct Normal {
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
-  double cost = 0.0;  // sum (1 - f)^2 over all points (outside: residual 1, no gradient)
+  double cost = 0.0;       // sum (1 - f)^2 over all points (outside: residual 1, no gradient)
+  double value_sum = 0.0;  // sum f (the score times the points)
 };
 
 /// The normal equations of sum_i (1 - f(T p_i))^2 at `pose` (the scan-to-map step of Hector mapping,
@@ -172,6 +173,7 @@ Normal normal_equations(const LikelihoodField& field, std::span<const Point2f> p
     const LikelihoodField::Sample sm = field.sample(pose.x + rx, pose.y + ry);
     const double r = 1.0 - sm.value;
     n.cost += r * r;
+    n.value_sum += sm.value;
     if (!sm.inside) continue;
     // d(1 - f)/d(x, y, yaw) = -(df/dx, df/dy, df/dx * -ry + df/dy * rx).
     const Eigen::Vector3d J(-sm.d_dx, -sm.d_dy, -(sm.d_dx * -ry + sm.d_dy * rx));
@@ -182,6 +184,85 @@ Normal normal_equations(const LikelihoodField& field, std::span<const Point2f> p
 }
 
 }  // namespace
+
+double likelihood_score_thinned(const LikelihoodField& field, std::span<const Point2f> points,
+                                const Pose2& pose, std::size_t max_points) {
+  if (points.empty() || max_points == 0) return 0.0;
+  const std::size_t k = std::min(max_points, points.size());
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const Point2f& p = points[i * points.size() / k];
+    sum += field.sample(pose.x + c * p.x - s * p.y, pose.y + s * p.x + c * p.y).value;
+  }
+  return sum / static_cast<double>(k);
+}
+
+MatchResult refine_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
+                                    const Pose2& start, const Eigen::Matrix3d& no_fit_covariance,
+                                    const LikelihoodMatcherOptions& o) {
+  MatchResult m;
+  m.pose = start;
+  m.covariance = no_fit_covariance;
+  if (points.empty() || field.empty()) return m;
+  // Levenberg-Marquardt on all points (a step is kept only if it lowers the cost).
+  Pose2 pose = start;
+  Normal n = normal_equations(field, points, pose);
+  double lambda = 1e-3;
+  for (m.iterations = 0; m.iterations < o.max_iterations; ++m.iterations) {
+    Eigen::Matrix3d A = n.H;
+    A.diagonal() *= 1.0 + lambda;
+    A.diagonal().array() += 1e-9;
+    const Eigen::Vector3d delta = A.ldlt().solve(-n.g);
+    if (!delta.allFinite()) break;
+    const Pose2 trial{pose.x + delta(0), pose.y + delta(1), normalize_angle(pose.yaw + delta(2))};
+    if (std::hypot(trial.x - start.x, trial.y - start.y) > o.max_shift_m ||
+        std::abs(normalize_angle(trial.yaw - start.yaw)) > o.max_yaw_shift_rad)
+      break;  // left the basin the start is in: keep what we have
+    const Normal t = normal_equations(field, points, trial);
+    if (t.cost < n.cost) {
+      pose = trial;
+      n = t;
+      lambda = std::max(lambda * 0.3, 1e-7);
+      if (std::hypot(delta(0), delta(1)) < 1e-4 && std::abs(delta(2)) < 1e-5) {
+        m.refined = true;
+        ++m.iterations;
+        break;
+      }
+    } else {
+      lambda *= 10.0;
+      if (lambda > 1e4) {
+        m.refined = true;  // no step lowers the cost: at the minimum
+        break;
+      }
+    }
+  }
+  m.pose = pose;
+  // The mean field value at the pose: the cost's own samples (n.mean_value), no second pass.
+  m.score = n.value_sum / static_cast<double>(points.size());
+  m.points = points.size();
+  m.accepted = m.score >= o.acceptance_score;
+
+  // Covariance: residual variance times the inverse Hessian, the points counted as effective_points
+  // independent ones; inverted through the eigen-decomposition with a relative floor so that a direction
+  // the walls do not constrain (a corridor's axis) comes out uncertain rather than negative.
+  const double count = static_cast<double>(points.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (n.H + n.H.transpose()));
+  const Eigen::Vector3d l = es.eigenvalues();
+  if (l.maxCoeff() > 0.0) {
+    const double floor = 1e-9 * l.maxCoeff();
+    const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor),
+                                1.0 / std::max(l(2), floor));
+    const double sigma2 = std::max(n.cost / count, 1e-4);
+    Eigen::Matrix3d cov = es.eigenvectors() * inv_l.asDiagonal() * es.eigenvectors().transpose() * sigma2 *
+                          (count / o.effective_points);
+    cov(0, 0) = std::max(cov(0, 0), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
+    cov(1, 1) = std::max(cov(1, 1), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
+    cov(2, 2) = std::max(cov(2, 2), o.min_sigma_yaw_result_rad * o.min_sigma_yaw_result_rad);
+    m.covariance = cov;
+  }
+  return m;
+}
 
 MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
                                    const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
@@ -216,66 +297,13 @@ MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const
       sampled = p;
     }
   }
-  m.evaluations = o.num_poses + 1;
   // The prediction starts the refinement unless a sample is clearly better: along a corridor every sample
   // on its axis scores the same, and starting from the best of them would add the spread as noise.
   const Pose2 best = sampled_score > predicted_score + o.sample_margin ? sampled : predicted;
 
-  // 2. Levenberg-Marquardt on all points from the best sample (a step is kept only if it lowers the cost).
-  Pose2 pose = best;
-  Normal n = normal_equations(field, points, pose);
-  double lambda = 1e-3;
-  for (m.iterations = 0; m.iterations < o.max_iterations; ++m.iterations) {
-    Eigen::Matrix3d A = n.H;
-    A.diagonal() *= 1.0 + lambda;
-    A.diagonal().array() += 1e-9;
-    const Eigen::Vector3d delta = A.ldlt().solve(-n.g);
-    if (!delta.allFinite()) break;
-    const Pose2 trial{pose.x + delta(0), pose.y + delta(1), normalize_angle(pose.yaw + delta(2))};
-    if (std::hypot(trial.x - best.x, trial.y - best.y) > o.max_shift_m ||
-        std::abs(normalize_angle(trial.yaw - best.yaw)) > o.max_yaw_shift_rad)
-      break;  // left the basin the samples found: keep what we have
-    const Normal t = normal_equations(field, points, trial);
-    if (t.cost < n.cost) {
-      pose = trial;
-      n = t;
-      lambda = std::max(lambda * 0.3, 1e-7);
-      if (std::hypot(delta(0), delta(1)) < 1e-4 && std::abs(delta(2)) < 1e-5) {
-        m.refined = true;
-        ++m.iterations;
-        break;
-      }
-    } else {
-      lambda *= 10.0;
-      if (lambda > 1e4) {
-        m.refined = true;  // no step lowers the cost: at the minimum
-        break;
-      }
-    }
-  }
-  m.pose = pose;
-  m.score = likelihood_score(field, points, pose);
-  m.points = points.size();
-  m.accepted = m.score >= o.acceptance_score;
-
-  // 3. Covariance: residual variance times the inverse Hessian, the points counted as effective_points
-  // independent ones; inverted through the eigen-decomposition with a relative floor so that a direction
-  // the walls do not constrain (a corridor's axis) comes out uncertain rather than negative.
-  const double count = static_cast<double>(points.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (n.H + n.H.transpose()));
-  const Eigen::Vector3d l = es.eigenvalues();
-  if (l.maxCoeff() > 0.0) {
-    const double floor = 1e-9 * l.maxCoeff();
-    const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor),
-                                1.0 / std::max(l(2), floor));
-    const double sigma2 = std::max(n.cost / count, 1e-4);
-    Eigen::Matrix3d cov = es.eigenvectors() * inv_l.asDiagonal() * es.eigenvectors().transpose() * sigma2 *
-                          (count / o.effective_points);
-    cov(0, 0) = std::max(cov(0, 0), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
-    cov(1, 1) = std::max(cov(1, 1), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
-    cov(2, 2) = std::max(cov(2, 2), o.min_sigma_yaw_result_rad * o.min_sigma_yaw_result_rad);
-    m.covariance = cov;
-  }
+  // 2. and 3. Levenberg-Marquardt from there, the covariance of the fit.
+  m = refine_likelihood_field(field, points, best, predicted_covariance, o);
+  m.evaluations = o.num_poses + 1;
   return m;
 }
 

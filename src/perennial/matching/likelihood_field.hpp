@@ -86,12 +86,30 @@ struct LikelihoodMatcherOptions {
   double effective_points = 60.0;           ///< points of one scan are correlated: information of this many
   double min_sigma_xy_result_m = 0.01;      ///< floor of the reported position sigma [m]
   double min_sigma_yaw_result_rad = 0.002;  ///< floor of the reported yaw sigma [rad]
+  /// Local first (LikelihoodFieldMatcher): refine from the start it is given, and score the random poses
+  /// only when that fit is poor, under poor_fit_ratio times the recent typical score; the random poses
+  /// then spread at least fallback_min_sigma_* (a fit that failed says the prediction's own sigma is not
+  /// to be trusted). false: the random poses at every match (match_likelihood_field).
+  bool local_first = false;
+  double poor_fit_ratio = 0.85;
+  double fallback_min_sigma_xy_m = 0.15;
+  double fallback_min_sigma_yaw_rad = 0.10;
   LikelihoodFieldOptions field;
   void validate() const;
 };
 
 /// Mean field value of the points (robot frame) placed at `pose`.
 double likelihood_score(const LikelihoodField& field, std::span<const Point2f> points, const Pose2& pose);
+
+/// Mean field value of the points at `pose`, the points sampled evenly, at most `max_points` of them.
+double likelihood_score_thinned(const LikelihoodField& field, std::span<const Point2f> points,
+                                const Pose2& pose, std::size_t max_points);
+
+/// Levenberg-Marquardt on all points from `start` (no random poses) and the covariance of the fit:
+/// match_likelihood_field's step 2 and 3 (`no_fit_covariance` when the points constrain nothing).
+MatchResult refine_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
+                                    const Pose2& start, const Eigen::Matrix3d& no_fit_covariance,
+                                    const LikelihoodMatcherOptions& options);
 
 /// Matches the points (robot frame) around `predicted` whose covariance sets the search spread. score: the
 /// mean field value over the points at the pose; accepted: score >= acceptance_score; refined: the

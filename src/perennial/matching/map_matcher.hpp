@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <string>
 
@@ -39,6 +40,16 @@ class MapMatcher {
   /// Matches `scan` (car frame) around `predicted` (T_map_car), whose covariance sets the search spread.
   virtual MatchResult match(const OccupancyVector& scan, const Pose2& predicted,
                             const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) = 0;
+  /// How well `scan` fits at `pose`, quickly (a thinned scan, no search), higher is better; nullopt when
+  /// the matcher has no such measure (eq. 1). The localizer compares rival predictions with it.
+  [[nodiscard]] virtual std::optional<double> quick_fit(const OccupancyVector& scan, const Pose2& pose) const {
+    (void)scan;
+    (void)pose;
+    return std::nullopt;
+  }
+  /// Searches (random poses scored) run so far: eq. 1 at every match, the likelihood matcher at every match
+  /// or, local first, after a poor fit only.
+  [[nodiscard]] virtual std::size_t searches() const = 0;
 };
 
 /// Eq. 1: ScanMatcher. The first match of a drive has no estimate to stay near yet, so there the highest
@@ -49,6 +60,7 @@ class MatchingIndexMatcher final : public MapMatcher {
   void use_sub_map(const map::SubMap& sub_map) override { sub_map_ = &sub_map; }
   MatchResult match(const OccupancyVector& scan, const Pose2& predicted,
                     const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) override;
+  [[nodiscard]] std::size_t searches() const override { return matches_; }
 
  private:
   ScanMatcher matcher_;
@@ -64,11 +76,15 @@ class LikelihoodFieldMatcher final : public MapMatcher {
   void use_sub_map(const map::SubMap& sub_map) override;
   MatchResult match(const OccupancyVector& scan, const Pose2& predicted,
                     const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) override;
+  [[nodiscard]] std::optional<double> quick_fit(const OccupancyVector& scan, const Pose2& pose) const override;
+  [[nodiscard]] std::size_t searches() const override { return searches_; }
 
  private:
   LikelihoodMatcherOptions options_;
   LikelihoodField field_;
   bool has_field_ = false;
+  double typical_score_ = 0.0;  ///< running mean of recent good fits (local_first)
+  std::size_t searches_ = 0;
 };
 
 std::unique_ptr<MapMatcher> make_map_matcher(MatcherKind kind, const ScanMatcherOptions& index,
