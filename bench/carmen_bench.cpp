@@ -6,7 +6,8 @@
 // building the map excluded; the localizer's start, which builds the static field, is the "start" column).
 //
 //   build/<dir>/bench/carmen_bench [--carmen_dir=DIR] [--logs=intel,aces,fr079] [--matcher=likelihood|index]
-//                                  [--seed=N] [--freeze-every=N] [--poses-frame=laser|robot] [--set=KEY=VALUE ...]
+//                                  [--seed=N] [--freeze-every=N] [--poses-frame=laser|robot] [--worst]
+//                                  [--set=KEY=VALUE ...]
 // DIR defaults to ../shared/data/carmen next to the project (a log that is absent is skipped with a message).
 // --freeze-every=N: the odometry freezes for 2-6 scans every N scans and then releases the missed motion in
 // one step (as real logs do); the table then also has the largest distance to the reference poses.
@@ -37,6 +38,8 @@ namespace {
 namespace lz = perennial::localization;
 namespace mp = perennial::mapping;
 namespace ev = perennial::evaluation;
+
+bool g_worst = false;  // --worst: print where the estimate is over 0.3 m from the reference poses
 
 double thread_cpu_s() {
   timespec ts{};
@@ -80,6 +83,16 @@ void set_option(lz::LocalizerOptions& o, const std::string& kv) {
     o.odometry_fault_check = v != 0.0;
   else if (k == "fault_margin")
     o.fault_margin = v;
+  else if (k == "fault_min_gap_m")
+    o.fault_min_gap_m = v;
+  else if (k == "fault_min_gap_rad")
+    o.fault_min_gap_rad = v;
+  else if (k == "converged_step_m")
+    l.converged_step_m = v;
+  else if (k == "converged_step_rad")
+    l.converged_step_rad = v;
+  else if (k == "max_lambda")
+    l.max_lambda = v;
   else if (k == "static_field")
     o.static_map_field = v != 0.0;
   else if (k == "yield_min_score")
@@ -145,7 +158,8 @@ struct Row {
   double p50 = 0, mean = 0, p99 = 0, start_ms = 0;
 };
 
-Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& lo, std::size_t freeze_every) {
+Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& lo,
+        std::size_t freeze_every) {
   Row row;
   row.log = name;
   std::vector<perennial::filter::OdometryStep> odometry = p.inputs.day.odometry;
@@ -190,6 +204,28 @@ Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& 
   const perennial::filter::Trajectory t = perennial::filter::build_trajectory(est).trajectory;
   row.rel = ev::evaluate_relations(t, p.relations);
   row.ref = lz::compare_with_reference(records, p.reference, lo.divergence_m);
+  if (g_worst) {
+    // Where the estimate is farthest from the reference poses, as runs of scans: first stamp and peak.
+    double peak = 0.0, peak_stamp = 0.0, first = 0.0;
+    for (const auto& r : records) {
+      const auto k = p.reference.find(r.stamp, 1e-3);
+      if (!k) continue;
+      const double d =
+          std::hypot(r.estimate.x - p.reference[*k].pose.x, r.estimate.y - p.reference[*k].pose.y);
+      if (d > 0.3) {
+        if (peak == 0.0) first = r.stamp;
+        if (d > peak) {
+          peak = d;
+          peak_stamp = r.stamp;
+        }
+      } else if (peak > 0.0) {
+        fmt::print(
+            "{}: over 0.3 m from {:.3f} s (log stamp, {:.1f} s after the start), peak {:.3f} m at {:.3f}\n",
+            name, first, first - p.reference[0].stamp, peak, peak_stamp);
+        peak = 0.0;
+      }
+    }
+  }
   return row;
 }
 
@@ -233,6 +269,8 @@ int main(int argc, char** argv) try {
       freeze_every = std::stoul(*v5);
     else if (auto v7 = value("--poses-frame"))
       laser_poses = *v7 == "laser";
+    else if (a == "--worst")
+      g_worst = true;
     else if (auto v6 = value("--set"))
       sets.push_back(*v6);
     else
@@ -253,23 +291,28 @@ int main(int argc, char** argv) try {
     const Row& r = rows.back();
     fmt::print(stderr, "{}: done ({} scans)\n", name, r.scans);
   }
-  fmt::print("reference poses as {} poses, matcher {}, seed {}{}; CPU: thread time of predict + process per scan, one core\n", laser_poses ? "laser" : "robot", matcher, seed,
-             freeze_every > 0 ? fmt::format(", odometry frozen every {} scans", freeze_every) : "");
   fmt::print(
-      "| log | relations error (m) | rot (deg) | max to ref (m) | CPU ms/scan p50 / mean / p99 | start (ms) | "
+      "reference poses as {} poses, matcher {}, seed {}{}; CPU: thread time of predict + process per scan, "
+      "one core\n",
+      laser_poses ? "laser" : "robot", matcher, seed,
+      freeze_every > 0 ? fmt::format(", odometry frozen every {} scans", freeze_every) : "");
+  fmt::print(
+      "| log | relations error (m) | rot (deg) | max to ref (m) | CPU ms/scan p50 / mean / p99 | start (ms) "
+      "| "
       "searches | odometry faults | LaMa error (m) | LaMa CPU p50 / mean | CPU vs LaMa p50 / mean |\n");
   fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     const auto it = kLama.find(r.log);
-    const std::string peer = it == kLama.end() ? "- | - | -"
-                                               : fmt::format("{:.4f} +- {:.4f} | {:.3f} / {:.3f} | {:.2f} / {:.2f}",
-                                                             it->second.mean, it->second.std, it->second.p50,
-                                                             it->second.cpu_mean, r.p50 / it->second.p50,
-                                                             r.mean / it->second.cpu_mean);
-    fmt::print("| {} | {:.4f} +- {:.4f} | {:.3f} | {:.3f} | {:.3f} / {:.3f} / {:.3f} | {:.1f} | {} | {}{} | {} |\n",
-               r.log, r.rel.translation_m.mean, r.rel.translation_m.std, r.rel.rotation_deg.mean,
-               r.ref.position_m.max, r.p50, r.mean, r.p99, r.start_ms, r.searches, r.faults,
-               freeze_every > 0 ? fmt::format(" ({} freezes)", r.freezes) : "", peer);
+    const std::string peer =
+        it == kLama.end() ? "- | - | -"
+                          : fmt::format("{:.4f} +- {:.4f} | {:.3f} / {:.3f} | {:.2f} / {:.2f}",
+                                        it->second.mean, it->second.std, it->second.p50, it->second.cpu_mean,
+                                        r.p50 / it->second.p50, r.mean / it->second.cpu_mean);
+    fmt::print(
+        "| {} | {:.4f} +- {:.4f} | {:.3f} | {:.3f} | {:.3f} / {:.3f} / {:.3f} | {:.1f} | {} | {}{} | {} |\n",
+        r.log, r.rel.translation_m.mean, r.rel.translation_m.std, r.rel.rotation_deg.mean,
+        r.ref.position_m.max, r.p50, r.mean, r.p99, r.start_ms, r.searches, r.faults,
+        freeze_every > 0 ? fmt::format(" ({} freezes)", r.freezes) : "", peer);
   }
   return 0;
 } catch (const std::exception& e) {

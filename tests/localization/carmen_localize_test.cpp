@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "../cli/run_cli.hpp"
@@ -172,9 +172,9 @@ struct ExcerptRun {
 };
 
 struct ExcerptSettings {
-  bool laser_poses = true;                           ///< BuildMapOptions::carmen_poses_are_laser_poses
-  std::function<void(LocalizerOptions&)> adjust;     ///< on carmen_localizer_options
-  std::size_t freeze_every = 0;                      ///< freeze_odometry (0: none)
+  bool laser_poses = true;                        ///< BuildMapOptions::carmen_poses_are_laser_poses
+  std::function<void(LocalizerOptions&)> adjust;  ///< on carmen_localizer_options
+  std::size_t freeze_every = 0;                   ///< freeze_odometry (0: none)
 };
 
 /// Map from the GMapping poses of the excerpt, localization of its scans from the first reference pose
@@ -274,7 +274,8 @@ TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoop
   // The likelihood field had its own localization loop (localize_carmen_likelihood) before it became a
   // matcher of the Localizer. That loop's trajectory of the first 420 scans of fr079 (`perennial localize
   // --matcher likelihood`, trajectory.tum): 419 scans matched and accepted, one gate yield, last pose:
-  // With that loop's settings: the reference poses as robot poses, the field per sub-map, random poses at every match.
+  // With that loop's settings: the reference poses as robot poses, the field per sub-map, random poses at
+  // every match.
   ExcerptSettings old;
   old.laser_poses = false;
   old.adjust = [](LocalizerOptions& o) {

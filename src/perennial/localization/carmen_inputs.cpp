@@ -128,6 +128,22 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     o.likelihood.acceptance_score = 0.25;  // indoors the walls the map has hold most points
     o.likelihood.min_sigma_xy_result_m = 0.02;
     o.likelihood.min_sigma_yaw_result_rad = 0.005;
+    // Issue #16, with the static field and the local-first refinement below: the match's covariance from
+    // the fit (inverse Hessian times the residual variance, 180 beams worth 120 independent ones), floors
+    // that only guard against a singular fit, and a narrower basin. Relations error intel / aces / fr079:
+    // floors 0.02 m / 0.005 rad, sigma 0.05 m: 0.0243 / 0.0407 / 0.0382 m; floors 0.002 / 0.001: 0.0212 /
+    // 0.0400 / 0.0381; effective points 120: 0.0206 / 0.0401 / 0.0381; and sigma 0.04 m: 0.0195 / 0.0391 /
+    // 0.0369 (seeds 1-3 within 0.0001 m); sigma 0.035: 0.0192 / 0.0395 / 0.0366; 0.06: 0.0223 / 0.0407 /
+    // 0.0396 (docs/carmen.md).
+    o.likelihood.field.sigma_m = 0.04;
+    o.likelihood.min_sigma_xy_result_m = 0.002;
+    o.likelihood.min_sigma_yaw_result_rad = 0.001;
+    o.likelihood.effective_points = 120.0;
+    // Converged at steps under 0.5 mm and 0.5 mrad, not 0.1 mm and 0.01 mrad: the bilinear field has
+    // kinks, and the last iterations there were most of a match's time. Same errors within 0.0001 m,
+    // CPU per scan p50 intel 0.037 -> 0.029 ms, aces 0.063 -> 0.037, fr079 0.097 -> 0.060 (one run).
+    o.likelihood.converged_step_m = 5e-4;
+    o.likelihood.converged_step_rad = 5e-4;
     // The gate yields after one refusal, if the match fits well. fr079's odometry turns 8-10 deg less
     // than the robot in one scan (e.g. 169.0 s after the first scan): a gate that never yields refuses
     // the right matches from there on and the estimate is lost (1.6 m). A weak fit is how a wrong match

@@ -91,20 +91,42 @@ Pose2 Localizer::start_of_match(const OccupancyVector& v, double stamp) {
   const Pose2 predicted = filter_.pose();
   if (!options_.odometry_fault_check || !have_match_ || motion_dt_ <= 0.0) return predicted;
   const double dt = stamp - match_stamp_;
-  if (!(dt > 0.0) || dt > 1.0) return predicted;  // no recent motion to go on
+  if (!(dt > 0.0) || dt > 1.0) return predicted;                           // no recent motion to go on
+  if (stamp - credit_stamp_ > options_.fault_credit_s) credit_ = Pose2{};  // never released: forget it
+  const Pose2& last = filter_at_match_.pose();
+  // The odometry's motion since the last match, less the motion earlier matches took from the
+  // constant-velocity start beyond the odometry (credit_: a freeze the scans followed): the release pays
+  // it back, so the missed motion counts once.
+  const Pose2 odometry = last.inverse().compose(predicted);
+  const auto paid = [](double credit, double motion) {
+    return credit * motion > 0.0 ? std::copysign(std::min(std::abs(credit), std::abs(motion)), credit) : 0.0;
+  };
+  const Pose2 debited{odometry.x - paid(credit_.x, odometry.x), odometry.y - paid(credit_.y, odometry.y),
+                      odometry.yaw - paid(credit_.yaw, odometry.yaw)};
   // Constant velocity: the last two matches' motion, for this scan's time (a freeze is a few scans).
   const double f = std::min(dt / motion_dt_, 3.0);
-  const Pose2 step{f * motion_.x, f * motion_.y, f * motion_.yaw};
-  const Pose2 moving = filter_at_match_.pose().compose(step);
-  const std::optional<double> at_odometry = matcher_->quick_fit(v, predicted);
-  const std::optional<double> at_moving = matcher_->quick_fit(v, moving);
-  if (!at_odometry || !at_moving || *at_moving < *at_odometry + options_.fault_margin) return predicted;
-  // The scan says the odometry is wrong since the last match (frozen, or releasing a frozen motion):
-  // forget it and predict that match's filter with the constant-velocity motion instead.
+  const Pose2 moving{f * motion_.x, f * motion_.y, f * motion_.yaw};
+  Pose2 used = debited;
+  const Pose2 gap = debited.inverse().compose(moving);
+  if (std::hypot(gap.x, gap.y) >= options_.fault_min_gap_m ||
+      std::abs(gap.yaw) >= options_.fault_min_gap_rad) {
+    const std::optional<double> at_odometry = matcher_->quick_fit(v, last.compose(debited));
+    const std::optional<double> at_moving = matcher_->quick_fit(v, last.compose(moving));
+    if (at_odometry && at_moving && *at_moving >= *at_odometry + options_.fault_margin) {
+      used = moving;
+      ++counters_.odometry_faults;
+    }
+  }
+  credit_ = {credit_.x + used.x - odometry.x, credit_.y + used.y - odometry.y,
+             credit_.yaw + used.yaw - odometry.yaw};
+  if (std::abs(used.x - odometry.x) + std::abs(used.y - odometry.y) + std::abs(used.yaw - odometry.yaw) <
+      1e-9)
+    return predicted;
+  credit_stamp_ = stamp;
+  // The scan (or the credit) says the odometry is wrong since the last match: predict that match's
+  // filter with the motion used instead.
   filter_ = filter_at_match_;
-  const double ds = std::copysign(std::hypot(step.x, step.y), step.x);
-  filter_.predict(ds, step.yaw, dt);
-  ++counters_.odometry_faults;
+  filter_.predict(std::copysign(std::hypot(used.x, used.y), used.x), used.yaw, dt);
   return filter_.pose();
 }
 

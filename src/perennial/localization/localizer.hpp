@@ -161,6 +161,10 @@ class Localizer {
   Pose2 motion_;  ///< the last two accepted matches' relative pose (the later in the earlier's frame) ...
   double motion_dt_ = 0.0;  ///< ... over this much drive time (0: none yet)
   double match_stamp_ = 0.0;
+  /// Motion the constant-velocity starts took beyond the odometry (a followed freeze), paid back by the
+  /// odometry's next steps (the release), forgotten after fault_credit_s.
+  Pose2 credit_;
+  double credit_stamp_ = 0.0;
 };
 
 }  // namespace perennial::localization

@@ -70,6 +70,13 @@ struct LocalizerOptions {
   /// latter, the odometry since the last match is dropped for that motion. Needs a matcher with quick_fit.
   bool odometry_fault_check = false;
   double fault_margin = 0.05;
+  /// The two starts closer than this (position [m] and heading [rad]) are not compared: they lie in one
+  /// basin of the field and the refinement from either ends alike.
+  double fault_min_gap_m = 0.05;
+  double fault_min_gap_rad = 0.03;
+  /// Motion the constant-velocity start took beyond the odometry is paid back by the odometry's next
+  /// steps (a release counts only once) for this long [s], then forgotten.
+  double fault_credit_s = 3.0;
   /// Eq. 1 matcher only: the occupancy vector thinned to at most this many points (0: all). The
   /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
   std::size_t max_points = 6000;

@@ -295,7 +295,8 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
       if (const auto k = given->find(s.stamp, options.given_pose_tolerance_s)) {
         in.given = (*given)[*k].pose;
         // T_map_robot = T_map_laser * T_laser_robot (the laser sits at x = offset on the robot).
-        if (options.carmen_poses_are_laser_poses) in.given = in.given->compose(Pose2{-log.laser_offset_m, 0.0, 0.0});
+        if (options.carmen_poses_are_laser_poses)
+          in.given = in.given->compose(Pose2{-log.laser_offset_m, 0.0, 0.0});
       }
     }
     builder.add(in);

@@ -104,14 +104,23 @@ LikelihoodField::LikelihoodField(const map::SubMap& map, const LikelihoodFieldOp
   f.resize(w);
   d.resize(w);
   const double two_sigma2 = 2.0 * options.sigma_m * options.sigma_m;
+  // The squared distances are whole numbers of cells (squared): the field and the distance of each one
+  // below the cap from a table, not an exp and a sqrt per cell (a whole map is a few million cells).
+  const auto table_size = static_cast<std::size_t>(std::ceil(far)) + 1;
+  std::vector<float> table_distance(table_size), table_field(table_size);
+  for (std::size_t q = 0; q < table_size; ++q) {
+    const double dist = std::min(std::sqrt(static_cast<double>(q)) * resolution_, max_distance_m_);
+    table_distance[q] = static_cast<float>(dist);
+    table_field[q] = dist >= max_distance_m_ ? 0.0F : static_cast<float>(std::exp(-dist * dist / two_sigma2));
+  }
   for (std::size_t iy = 0; iy < h; ++iy) {
     for (std::size_t ix = 0; ix < w; ++ix) f[ix] = grid[iy * w + ix];
     distance_transform_1d(f, d, v, z);
     for (std::size_t ix = 0; ix < w; ++ix) {
-      const double dist = std::min(std::sqrt(d[ix]) * resolution_, max_distance_m_);
-      distance_[iy * w + ix] = static_cast<float>(dist);
-      field_[iy * w + ix] =
-          dist >= max_distance_m_ ? 0.0F : static_cast<float>(std::exp(-dist * dist / two_sigma2));
+      const auto q =
+          static_cast<std::size_t>(std::min(std::llround(d[ix]), static_cast<long long>(table_size - 1)));
+      distance_[iy * w + ix] = table_distance[q];
+      field_[iy * w + ix] = table_field[q];
     }
   }
 }
@@ -126,23 +135,6 @@ bool LikelihoodField::covers(Vec2 center, double radius) const {
   return center.x - radius >= origin_m_.x && center.y - radius >= origin_m_.y &&
          center.x + radius <= origin_m_.x + width_ * resolution_ &&
          center.y + radius <= origin_m_.y + height_ * resolution_;
-}
-
-LikelihoodField::Sample LikelihoodField::sample(double x, double y) const {
-  Sample s;
-  // Cell centres at integer + 0.5 in cell units from the south-west corner.
-  const double u = (x - origin_m_.x) * inverse_resolution_ - 0.5;
-  const double v = (y - origin_m_.y) * inverse_resolution_ - 0.5;
-  const double fu = std::floor(u), fv = std::floor(v);
-  if (!(fu >= 0.0 && fv >= 0.0 && fu + 1.0 < width_ && fv + 1.0 < height_)) return s;
-  const int i = static_cast<int>(fu), j = static_cast<int>(fv);
-  const double a = u - fu, b = v - fv;
-  const double m00 = at(i, j), m10 = at(i + 1, j), m01 = at(i, j + 1), m11 = at(i + 1, j + 1);
-  s.value = (1 - b) * ((1 - a) * m00 + a * m10) + b * ((1 - a) * m01 + a * m11);
-  s.d_dx = ((1 - b) * (m10 - m00) + b * (m11 - m01)) * inverse_resolution_;
-  s.d_dy = ((1 - a) * (m01 - m00) + a * (m11 - m10)) * inverse_resolution_;
-  s.inside = true;
-  return s;
 }
 
 double likelihood_score(const LikelihoodField& field, std::span<const Point2f> points, const Pose2& pose) {
@@ -224,14 +216,14 @@ MatchResult refine_likelihood_field(const LikelihoodField& field, std::span<cons
       pose = trial;
       n = t;
       lambda = std::max(lambda * 0.3, 1e-7);
-      if (std::hypot(delta(0), delta(1)) < 1e-4 && std::abs(delta(2)) < 1e-5) {
+      if (std::hypot(delta(0), delta(1)) < o.converged_step_m && std::abs(delta(2)) < o.converged_step_rad) {
         m.refined = true;
         ++m.iterations;
         break;
       }
     } else {
       lambda *= 10.0;
-      if (lambda > 1e4) {
+      if (lambda > o.max_lambda) {
         m.refined = true;  // no step lowers the cost: at the minimum
         break;
       }

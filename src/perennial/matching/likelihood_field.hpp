@@ -9,6 +9,7 @@
 // stays inside it; a match is the best of random poses around the prediction, refined by
 // Levenberg-Marquardt on the bilinearly interpolated field, whose Hessian gives the covariance.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <span>
@@ -43,8 +44,25 @@ class LikelihoodField {
     double d_dy = 0.0;
     bool inside = false;
   };
-  /// The field at map-frame position (x, y) [m].
-  [[nodiscard]] Sample sample(double x, double y) const;
+  /// The field at map-frame position (x, y) [m] (inline: the matcher's inner loop).
+  [[nodiscard]] Sample sample(double x, double y) const {
+    Sample s;
+    // Cell centres at integer + 0.5 in cell units from the south-west corner.
+    const double u = (x - origin_m_.x) * inverse_resolution_ - 0.5;
+    const double v = (y - origin_m_.y) * inverse_resolution_ - 0.5;
+    const double fu = std::floor(u), fv = std::floor(v);
+    if (!(fu >= 0.0 && fv >= 0.0 && fu + 1.0 < width_ && fv + 1.0 < height_)) return s;
+    const int i = static_cast<int>(fu), j = static_cast<int>(fv);
+    const double a = u - fu, b = v - fv;
+    const float* row =
+        &field_[static_cast<std::size_t>(j) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(i)];
+    const double m00 = row[0], m10 = row[1], m01 = row[width_], m11 = row[width_ + 1];
+    s.value = (1 - b) * ((1 - a) * m00 + a * m10) + b * ((1 - a) * m01 + a * m11);
+    s.d_dx = ((1 - b) * (m10 - m00) + b * (m11 - m01)) * inverse_resolution_;
+    s.d_dy = ((1 - a) * (m01 - m00) + a * (m11 - m10)) * inverse_resolution_;
+    s.inside = true;
+    return s;
+  }
   /// The field at the centre of sub-map cell (ix, iy) (no bounds check).
   [[nodiscard]] float at(int ix, int iy) const { return field_[static_cast<std::size_t>(iy) * width_ + ix]; }
   /// Distance to the nearest obstacle at the centre of cell (ix, iy), capped at max_distance_m [m].
@@ -78,7 +96,12 @@ struct LikelihoodMatcherOptions {
   /// The best sample replaces the prediction as the refinement's start only when its mean field value is
   /// higher by this much (a corridor scores the same all along its axis).
   double sample_margin = 0.05;
-  int max_iterations = 25;          ///< Levenberg-Marquardt iterations
+  int max_iterations = 25;  ///< Levenberg-Marquardt iterations
+  /// Converged when a kept step moves less than this [m] and turns less than this [rad] ...
+  double converged_step_m = 1e-4;
+  double converged_step_rad = 1e-5;
+  /// ... or when the damping has grown past this with no step lowering the cost (at the minimum).
+  double max_lambda = 1e4;
   double max_shift_m = 0.6;         ///< the refinement may not move farther than this from the best sample
   double max_yaw_shift_rad = 0.15;  ///< nor turn more than this [rad]
   /// A match whose mean field value (1: every point on a wall) is under this feeds nothing to the filter.

@@ -80,7 +80,8 @@ MatchResult LikelihoodFieldMatcher::match(const OccupancyVector& scan, const Pos
   return m;
 }
 
-std::optional<double> LikelihoodFieldMatcher::quick_fit(const OccupancyVector& scan, const Pose2& pose) const {
+std::optional<double> LikelihoodFieldMatcher::quick_fit(const OccupancyVector& scan,
+                                                        const Pose2& pose) const {
   if (!has_field_) return std::nullopt;
   return likelihood_score_thinned(field_, scan.points, pose, options_.sample_points);
 }

@@ -42,7 +42,8 @@ class MapMatcher {
                             const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) = 0;
   /// How well `scan` fits at `pose`, quickly (a thinned scan, no search), higher is better; nullopt when
   /// the matcher has no such measure (eq. 1). The localizer compares rival predictions with it.
-  [[nodiscard]] virtual std::optional<double> quick_fit(const OccupancyVector& scan, const Pose2& pose) const {
+  [[nodiscard]] virtual std::optional<double> quick_fit(const OccupancyVector& scan,
+                                                        const Pose2& pose) const {
     (void)scan;
     (void)pose;
     return std::nullopt;
@@ -76,7 +77,8 @@ class LikelihoodFieldMatcher final : public MapMatcher {
   void use_sub_map(const map::SubMap& sub_map) override;
   MatchResult match(const OccupancyVector& scan, const Pose2& predicted,
                     const Eigen::Matrix3d& predicted_covariance, std::mt19937_64& rng) override;
-  [[nodiscard]] std::optional<double> quick_fit(const OccupancyVector& scan, const Pose2& pose) const override;
+  [[nodiscard]] std::optional<double> quick_fit(const OccupancyVector& scan,
+                                                const Pose2& pose) const override;
   [[nodiscard]] std::size_t searches() const override { return searches_; }
 
  private:
