@@ -95,6 +95,12 @@ void set_option(lz::LocalizerOptions& o, const std::string& kv) {
     l.max_lambda = v;
   else if (k == "static_field")
     o.static_map_field = v != 0.0;
+  else if (k == "gate_yield_after")
+    o.gate_yield_after = static_cast<std::size_t>(v);
+  else if (k == "index_min_sigma_yaw")
+    o.matcher.min_sigma_yaw_rad = v;
+  else if (k == "index_max_sigma_yaw")
+    o.matcher.max_sigma_yaw_rad = v;
   else if (k == "yield_min_score")
     o.yield_min_score = v;
   else if (k == "distance_noise")
@@ -183,6 +189,19 @@ Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& 
     loc.predict(perennial::filter::increment_between(odometry, previous, scan.stamp));
     const lz::ScanOutcome out = loc.process(scan);
     ms.push_back(1e3 * (thread_cpu_s() - t0));
+    if (std::getenv("DBG_T0") && p.inputs.log_stamps[i] > std::atof(std::getenv("DBG_T0")) &&
+        p.inputs.log_stamps[i] < std::atof(std::getenv("DBG_T1"))) {
+      const auto inc = perennial::filter::increment_between(odometry, previous, scan.stamp);
+      const auto k = p.reference.find(p.inputs.log_stamps[i], 1e-3);
+      fmt::print(
+          "t {:.3f} odo ds {:.3f} dyaw {:.3f} | est {:.3f} {:.3f} {:.3f} | ref {} | acc {} score {:.3f} "
+          "rej_gate {} rej_thr {}\n",
+          p.inputs.log_stamps[i], inc.ds, inc.dyaw, out.estimate.x, out.estimate.y, out.estimate.yaw,
+          k ? fmt::format("{:.3f} {:.3f} {:.3f}", p.reference[*k].pose.x, p.reference[*k].pose.y,
+                          p.reference[*k].pose.yaw)
+            : "-",
+          out.accepted, out.score, loc.counters().rejected_gate, loc.counters().rejected_threshold);
+    }
     previous = scan.stamp;
     lz::ScanRecord r;
     r.stamp = p.inputs.log_stamps[i];

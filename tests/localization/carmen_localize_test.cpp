@@ -282,6 +282,12 @@ TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoop
     o.static_map_field = false;
     o.odometry_fault_check = false;
     o.likelihood.local_first = false;
+    o.likelihood.field.sigma_m = 0.05;
+    o.likelihood.min_sigma_xy_result_m = 0.02;
+    o.likelihood.min_sigma_yaw_result_rad = 0.005;
+    o.likelihood.effective_points = 60.0;
+    o.likelihood.converged_step_m = 1e-4;
+    o.likelihood.converged_step_rad = 1e-5;
   };
   const ExcerptRun r = localize_excerpt("fr079", 420, /*likelihood=*/true, old);
   EXPECT_EQ(r.counters.scans, 419u);
@@ -295,7 +301,10 @@ TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoop
 
 TEST(CarmenInputsTest, FrozenOdometryReleasesTheMissedMotionInOneStep) {
   std::vector<filter::OdometryStep> steps(40);
-  for (std::size_t i = 0; i < steps.size(); ++i) steps[i] = {0.1 * i, 0.1 * (i + 1), 0.05, 0.01};
+  for (std::size_t i = 0; i < steps.size(); ++i) {
+    const auto t = static_cast<double>(i);
+    steps[i] = {0.1 * t, 0.1 * (t + 1.0), 0.05, 0.01};
+  }
   const std::vector<filter::OdometryStep> before = steps;
   const std::size_t made = freeze_odometry(steps, 10, 3);
   EXPECT_EQ(made, 3u);  // at steps 5, 15 and 25 (7 more must follow)

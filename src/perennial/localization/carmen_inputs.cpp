@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <numbers>
 #include <random>
 #include <string>
@@ -105,11 +104,16 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
   o.max_point_range_m = 20.0;
   // The integrity monitor judges by the fixed-structure mask and GPS fixes, which these logs do not have.
   o.integrity.enabled = false;
-  // With eq. 1 the gate never yields: matched at every scan, a run of refusals is the odometry drifting (the
-  // filter grows uncertain and takes the next match) or a wrong match, which yielding would jump to. Measured
-  // on intel (0.05 m map): yielding after 5 refusals diverged (max 1.25 m from the GMapping poses), never
-  // yielding did not (max 0.42 m).
-  o.gate_yield_after = std::numeric_limits<std::size_t>::max();
+  // With eq. 1 the gate yields after one refusal, on a good fit only (matching index >= 0.7). fr079's
+  // odometry misses 6-10 deg of some turns (e.g. 1368.15 s, log stamp, robot nearly still): the filter,
+  // whose yaw noise grows with the odometry's motion, refuses the right matches from there and a gate that
+  // never yields lost fr079 for good (relations 6.99 m, 58 m off the GMapping poses). Measured (0.05 m
+  // maps, GMapping poses as laser poses, relations): never yielding intel 0.0292 / aces 0.0459 / fr079
+  // 6.99 m; after one refusal at index >= 0.6: 0.0300 / - / 0.0395; >= 0.7: 0.0302 / 0.0452 / 0.0396.
+  // Yielding after 5 refusals with no score condition diverged on intel (max 1.25 m, an earlier
+  // measurement): a weak fit is how a wrong match looks.
+  o.gate_yield_after = 1;
+  o.yield_min_score = 0.7;
   // Wheel odometry of these robots, measured against the GMapping poses (intel, between poses ~3 s
   // apart): ~6 cm/sqrt(m) along and across, yaw ~0.07 rad/sqrt(m) and ~0.05 rad/sqrt(rad); the car's
   // defaults (1 cm, 1 %) made the filter refuse right matches.
