@@ -6,11 +6,12 @@
 // building the map excluded; the localizer's start, which builds the static field, is the "start" column).
 //
 //   build/<dir>/bench/carmen_bench [--carmen_dir=DIR] [--logs=intel,aces,fr079] [--matcher=likelihood|index]
-//                                  [--seed=N] [--freeze-every=N] [--poses-frame=laser|robot] [--worst]
-//                                  [--set=KEY=VALUE ...]
+//       [--seed=N] [--freeze-every=N] [--poses-frame=laser|robot] [--worst] [--trace=T0,T1] [--set=KEY=VALUE]
 // DIR defaults to ../shared/data/carmen next to the project (a log that is absent is skipped with a message).
 // --freeze-every=N: the odometry freezes for 2-6 scans every N scans and then releases the missed motion in
-// one step (as real logs do); the table then also has the largest distance to the reference poses.
+// one step (freeze_odometry, as real logs do); "max to ref" is then the test's criterion (under 0.5 m).
+// --poses-frame: the GMapping poses taken as laser poses (default) or robot poses (BuildMapOptions).
+// --worst: the stretches over 0.3 m from the reference poses; --trace: every scan between two log stamps.
 // --set: a localizer option by name (the tuning knobs listed in set_option), to measure a change without a
 // rebuild; the defaults are carmen_localizer_options().
 #include <fmt/format.h>
@@ -39,6 +40,7 @@ namespace lz = perennial::localization;
 namespace mp = perennial::mapping;
 namespace ev = perennial::evaluation;
 
+double g_trace_from = 1.0, g_trace_to = 0.0;  // --trace=T0,T1: every scan between these log stamps
 bool g_worst = false;  // --worst: print where the estimate is over 0.3 m from the reference poses
 
 double thread_cpu_s() {
@@ -189,18 +191,19 @@ Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& 
     loc.predict(perennial::filter::increment_between(odometry, previous, scan.stamp));
     const lz::ScanOutcome out = loc.process(scan);
     ms.push_back(1e3 * (thread_cpu_s() - t0));
-    if (std::getenv("DBG_T0") && p.inputs.log_stamps[i] > std::atof(std::getenv("DBG_T0")) &&
-        p.inputs.log_stamps[i] < std::atof(std::getenv("DBG_T1"))) {
+    if (const double t = p.inputs.log_stamps[i]; t >= g_trace_from && t <= g_trace_to) {
+      // --trace: the scan's odometry step, the estimate, the reference pose there and the match.
       const auto inc = perennial::filter::increment_between(odometry, previous, scan.stamp);
-      const auto k = p.reference.find(p.inputs.log_stamps[i], 1e-3);
+      const auto k = p.reference.find(t, 1e-3);
       fmt::print(
-          "t {:.3f} odo ds {:.3f} dyaw {:.3f} | est {:.3f} {:.3f} {:.3f} | ref {} | acc {} score {:.3f} "
-          "rej_gate {} rej_thr {}\n",
-          p.inputs.log_stamps[i], inc.ds, inc.dyaw, out.estimate.x, out.estimate.y, out.estimate.yaw,
+          "{} {:.3f}: odometry ds {:.3f} dyaw {:.3f} | estimate {:.3f} {:.3f} {:.3f} | reference {} | "
+          "accepted {} score {:.3f} | gate refusals {} faults {} searches {}\n",
+          name, t, inc.ds, inc.dyaw, out.estimate.x, out.estimate.y, out.estimate.yaw,
           k ? fmt::format("{:.3f} {:.3f} {:.3f}", p.reference[*k].pose.x, p.reference[*k].pose.y,
                           p.reference[*k].pose.yaw)
             : "-",
-          out.accepted, out.score, loc.counters().rejected_gate, loc.counters().rejected_threshold);
+          out.accepted, out.score, loc.counters().rejected_gate, loc.counters().odometry_faults,
+          loc.matcher_searches());
     }
     previous = scan.stamp;
     lz::ScanRecord r;
@@ -288,7 +291,12 @@ int main(int argc, char** argv) try {
       freeze_every = std::stoul(*v5);
     else if (auto v7 = value("--poses-frame"))
       laser_poses = *v7 == "laser";
-    else if (a == "--worst")
+    else if (auto v8 = value("--trace")) {
+      const std::vector<std::string> t = split(*v8);
+      if (t.size() != 2) throw std::invalid_argument("--trace=T0,T1 (log stamps)");
+      g_trace_from = std::stod(t[0]);
+      g_trace_to = std::stod(t[1]);
+    } else if (a == "--worst")
       g_worst = true;
     else if (auto v6 = value("--set"))
       sets.push_back(*v6);

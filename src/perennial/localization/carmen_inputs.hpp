@@ -49,9 +49,10 @@ void restore_log_stamps(const CarmenInputs& inputs, DriveResult& result);
 
 /// Localizer options for an indoor 2D laser on `base`: every scan matched (a scan every 0.1-0.5 s, 5-20 cm
 /// apart), no map update, points up to 20 m, the robots' odometry noise, no integrity monitor (it needs a
-/// mask or GPS); with eq. 1 a gate that never yields, with the likelihood field (base.matcher_kind) a
-/// field of sigma 0.05 m whose gate yields after one refusal on a good fit (carmen_inputs.cpp says why,
-/// with the measurements).
+/// mask or GPS); a gate that yields after one refusal on a good fit; with the likelihood field
+/// (base.matcher_kind) a field of sigma 0.04 m made once for the whole map, the refinement from the
+/// prediction first, the match's covariance from the fit and the odometry-fault check (carmen_inputs.cpp
+/// says why, with the measurements; docs/carmen.md).
 LocalizerOptions carmen_localizer_options(LocalizerOptions base = {});
 
 /// Odometry faults as real logs have them (issue #16): every `every` steps (the first after `every` / 2),
