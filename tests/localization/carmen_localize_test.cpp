@@ -299,6 +299,21 @@ TEST(CarmenLocalizeRealTest, LikelihoodMatcherInTheLocalizerGivesThePreviousLoop
   EXPECT_NEAR(r.last.estimate.yaw, 2.0 * std::atan2(0.997320575, 0.073155110), 1e-8);  // TUM qz, qw
 }
 
+TEST(CarmenLocalizeRealTest, StaticFieldMatchesAsTheFieldPerSubMap) {
+  if (!std::filesystem::exists(kCarmen / "fr079.clf.bz2"))
+    GTEST_SKIP() << "needs " << (kCarmen / "fr079.clf.bz2").string() << " (the shared carmen data)";
+  // The field made once over the whole map (the CARMEN default) against one per sub-map: the same field
+  // values wherever a scan lands, so the same trajectory up to the sub-maps' edges (none within reach).
+  ExcerptSettings per_sub_map;
+  per_sub_map.adjust = [](LocalizerOptions& o) { o.static_map_field = false; };
+  const ExcerptRun a = localize_excerpt("fr079", 420, /*likelihood=*/true);
+  const ExcerptRun b = localize_excerpt("fr079", 420, /*likelihood=*/true, per_sub_map);
+  EXPECT_EQ(a.counters.accepted, b.counters.accepted);
+  EXPECT_NEAR(a.last.estimate.x, b.last.estimate.x, 1e-3);
+  EXPECT_NEAR(a.last.estimate.y, b.last.estimate.y, 1e-3);
+  EXPECT_NEAR(a.relations.translation_m.mean, b.relations.translation_m.mean, 1e-4);
+}
+
 TEST(CarmenInputsTest, FrozenOdometryReleasesTheMissedMotionInOneStep) {
   std::vector<filter::OdometryStep> steps(40);
   for (std::size_t i = 0; i < steps.size(); ++i) {

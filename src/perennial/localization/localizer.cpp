@@ -62,6 +62,10 @@ void Localizer::use_whole_map() {
   const map::CellIndex origin = grid.first_cell(lo);
   const int w = (hi.x - lo.x + 1) * n, h = (hi.y - lo.y + 1) * n;
   for (const map::TileKey& k : keys) (void)cache_.require(k);
+  // A map larger than the cache holds at once: sub-maps as usual (the evicted tiles would read unknown).
+  if (!std::all_of(keys.begin(), keys.end(),
+                   [&](const map::TileKey& k) { return cache_.find(k) != nullptr; }))
+    return;
   const map::SubMap all = map::SubMap::assemble(cache_, origin, w, h);
   // Cropped to the cells the map knows (a tile is 30 m, a room's map much less), plus the field's reach.
   std::int64_t x0 = w, y0 = h, x1 = -1, y1 = -1;
