@@ -75,6 +75,10 @@ void set_option(lz::LocalizerOptions& o, const std::string& kv) {
     l.num_poses = static_cast<int>(v);
   else if (k == "sample_points")
     l.sample_points = static_cast<std::size_t>(v);
+  else if (k == "coarse_points")
+    l.coarse_points = static_cast<std::size_t>(v);
+  else if (k == "coarse_keep")
+    l.coarse_keep = static_cast<std::size_t>(v);
   else if (k == "local_first")
     l.local_first = v != 0.0;
   else if (k == "field_sigma")

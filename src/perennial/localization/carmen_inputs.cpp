@@ -167,6 +167,11 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     o.static_map_field = true;
     // The refinement from the prediction, the random poses only after a poor fit (docs/carmen.md).
     o.likelihood.local_first = true;
+    // ... and those scored coarse to fine: 100 poses on 30 points, the best 10 on 120. The same errors on
+    // the three logs (with and without injected freezes), aces CPU mean 0.048 -> 0.044 ms, p99 0.29 ->
+    // 0.22 (the 5 % of its scans that search).
+    o.likelihood.coarse_points = 30;
+    o.likelihood.coarse_keep = 10;
     // Frozen odometry, then the missed motion in one step (issue #16): the constant-velocity start.
     o.odometry_fault_check = true;
   }

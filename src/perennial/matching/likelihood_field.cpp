@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "perennial/core/error.hpp"
 
@@ -280,13 +281,34 @@ MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const
   const double predicted_score = likelihood_score(field, thin, predicted);
   Pose2 sampled = predicted;
   double sampled_score = -1.0;
-  for (int i = 0; i < o.num_poses; ++i) {
-    const Pose2 p{predicted.x + sx * n01(rng), predicted.y + sy * n01(rng),
-                  normalize_angle(predicted.yaw + syaw * n01(rng))};
-    const double v = likelihood_score(field, thin, p);
-    if (v > sampled_score) {
-      sampled_score = v;
-      sampled = p;
+  if (o.coarse_points > 0 && o.coarse_points < thin.size()) {
+    // Coarse to fine: every pose on a few points, the most promising again on the sample points.
+    std::vector<std::pair<double, Pose2>> coarse;
+    coarse.reserve(static_cast<std::size_t>(o.num_poses));
+    for (int i = 0; i < o.num_poses; ++i) {
+      const Pose2 p{predicted.x + sx * n01(rng), predicted.y + sy * n01(rng),
+                    normalize_angle(predicted.yaw + syaw * n01(rng))};
+      coarse.emplace_back(likelihood_score_thinned(field, thin, p, o.coarse_points), p);
+    }
+    const std::size_t keep = std::min(o.coarse_keep, coarse.size());
+    std::partial_sort(coarse.begin(), coarse.begin() + static_cast<std::ptrdiff_t>(keep), coarse.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t i = 0; i < keep; ++i) {
+      const double v = likelihood_score(field, thin, coarse[i].second);
+      if (v > sampled_score) {
+        sampled_score = v;
+        sampled = coarse[i].second;
+      }
+    }
+  } else {
+    for (int i = 0; i < o.num_poses; ++i) {
+      const Pose2 p{predicted.x + sx * n01(rng), predicted.y + sy * n01(rng),
+                    normalize_angle(predicted.yaw + syaw * n01(rng))};
+      const double v = likelihood_score(field, thin, p);
+      if (v > sampled_score) {
+        sampled_score = v;
+        sampled = p;
+      }
     }
   }
   // The prediction starts the refinement unless a sample is clearly better: along a corridor every sample

@@ -93,6 +93,10 @@ struct LikelihoodMatcherOptions {
   double min_sigma_yaw_rad = 0.01;  ///< floor of the search sigma in yaw [rad]
   double max_sigma_yaw_rad = 0.15;  ///< ceiling [rad]
   std::size_t sample_points = 120;  ///< points (evenly thinned) scoring the random poses; all refine
+  /// Coarse to fine: the random poses scored first on this many points, the best coarse_keep of them
+  /// again on sample_points (0: every pose on sample_points).
+  std::size_t coarse_points = 0;
+  std::size_t coarse_keep = 10;
   /// The best sample replaces the prediction as the refinement's start only when its mean field value is
   /// higher by this much (a corridor scores the same all along its axis).
   double sample_margin = 0.05;
