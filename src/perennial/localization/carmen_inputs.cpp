@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <limits>
 #include <numbers>
+#include <random>
 #include <string>
 
 #include "perennial/core/error.hpp"
@@ -104,11 +104,16 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
   o.max_point_range_m = 20.0;
   // The integrity monitor judges by the fixed-structure mask and GPS fixes, which these logs do not have.
   o.integrity.enabled = false;
-  // With eq. 1 the gate never yields: matched at every scan, a run of refusals is the odometry drifting (the
-  // filter grows uncertain and takes the next match) or a wrong match, which yielding would jump to. Measured
-  // on intel (0.05 m map): yielding after 5 refusals diverged (max 1.25 m from the GMapping poses), never
-  // yielding did not (max 0.42 m).
-  o.gate_yield_after = std::numeric_limits<std::size_t>::max();
+  // With eq. 1 the gate yields after one refusal, on a good fit only (matching index >= 0.7). fr079's
+  // odometry misses 6-10 deg of some turns (e.g. 1368.15 s, log stamp, robot nearly still): the filter,
+  // whose yaw noise grows with the odometry's motion, refuses the right matches from there and a gate that
+  // never yields lost fr079 for good (relations 6.99 m, 58 m off the GMapping poses). Measured (0.05 m
+  // maps, GMapping poses as laser poses, relations): never yielding intel 0.0292 / aces 0.0459 / fr079
+  // 6.99 m; after one refusal at index >= 0.6: 0.0300 / - / 0.0395; >= 0.7: 0.0302 / 0.0452 / 0.0396.
+  // Yielding after 5 refusals with no score condition diverged on intel (max 1.25 m, an earlier
+  // measurement): a weak fit is how a wrong match looks.
+  o.gate_yield_after = 1;
+  o.yield_min_score = 0.7;
   // Wheel odometry of these robots, measured against the GMapping poses (intel, between poses ~3 s
   // apart): ~6 cm/sqrt(m) along and across, yaw ~0.07 rad/sqrt(m) and ~0.05 rad/sqrt(rad); the car's
   // defaults (1 cm, 1 %) made the filter refuse right matches.
@@ -127,6 +132,22 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     o.likelihood.acceptance_score = 0.25;  // indoors the walls the map has hold most points
     o.likelihood.min_sigma_xy_result_m = 0.02;
     o.likelihood.min_sigma_yaw_result_rad = 0.005;
+    // Issue #16, with the static field and the local-first refinement below: the match's covariance from
+    // the fit (inverse Hessian times the residual variance, 180 beams worth 120 independent ones), floors
+    // that only guard against a singular fit, and a narrower basin. Relations error intel / aces / fr079:
+    // floors 0.02 m / 0.005 rad, sigma 0.05 m: 0.0243 / 0.0407 / 0.0382 m; floors 0.002 / 0.001: 0.0212 /
+    // 0.0400 / 0.0381; effective points 120: 0.0206 / 0.0401 / 0.0381; and sigma 0.04 m: 0.0195 / 0.0391 /
+    // 0.0369 (seeds 1-3 within 0.0001 m); sigma 0.035: 0.0192 / 0.0395 / 0.0366; 0.06: 0.0223 / 0.0407 /
+    // 0.0396 (docs/carmen.md).
+    o.likelihood.field.sigma_m = 0.04;
+    o.likelihood.min_sigma_xy_result_m = 0.002;
+    o.likelihood.min_sigma_yaw_result_rad = 0.001;
+    o.likelihood.effective_points = 120.0;
+    // Converged at steps under 0.5 mm and 0.5 mrad, not 0.1 mm and 0.01 mrad: the bilinear field has
+    // kinks, and the last iterations there were most of a match's time. Same errors within 0.0001 m,
+    // CPU per scan p50 intel 0.037 -> 0.029 ms, aces 0.063 -> 0.037, fr079 0.097 -> 0.060 (one run).
+    o.likelihood.converged_step_m = 5e-4;
+    o.likelihood.converged_step_rad = 5e-4;
     // The gate yields after one refusal, if the match fits well. fr079's odometry turns 8-10 deg less
     // than the robot in one scan (e.g. 169.0 s after the first scan): a gate that never yields refuses
     // the right matches from there on and the estimate is lost (1.6 m). A weak fit is how a wrong match
@@ -141,8 +162,40 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     // (twice the field's distance cap) leaves it.
     o.submap_margin_m = 1.0;
     o.submap_reuse_m = 9.0;
+    // No map update: one field over the whole map at the start (LaMa's distance map is made once too),
+    // instead of 10-30 rebuilds a log at 28-48 ms each (docs/carmen.md).
+    o.static_map_field = true;
+    // The refinement from the prediction, the random poses only after a poor fit (docs/carmen.md).
+    o.likelihood.local_first = true;
+    // ... and those scored coarse to fine: 100 poses on 30 points, the best 10 on 120. The same errors on
+    // the three logs (with and without injected freezes), aces CPU mean 0.048 -> 0.044 ms, p99 0.29 ->
+    // 0.22 (the 5 % of its scans that search).
+    o.likelihood.coarse_points = 30;
+    o.likelihood.coarse_keep = 10;
+    // Frozen odometry, then the missed motion in one step (issue #16): the constant-velocity start.
+    o.odometry_fault_check = true;
   }
   return o;
+}
+
+std::size_t freeze_odometry(std::vector<filter::OdometryStep>& steps, std::size_t every, std::uint64_t seed) {
+  if (every == 0) return 0;
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<std::size_t> length(2, 6);
+  std::size_t made = 0;
+  for (std::size_t i = every / 2; i + 7 < steps.size(); i += every) {
+    const std::size_t n = length(rng);
+    double ds = 0.0, dyaw = 0.0;
+    for (std::size_t k = i; k < i + n; ++k) {
+      ds += steps[k].ds;
+      dyaw += steps[k].dyaw;
+      steps[k].ds = steps[k].dyaw = 0.0;
+    }
+    steps[i + n].ds += ds;
+    steps[i + n].dyaw += dyaw;
+    ++made;
+  }
+  return made;
 }
 
 ReferenceComparison compare_with_reference(const std::vector<ScanRecord>& records,

@@ -60,6 +60,23 @@ struct LocalizerOptions {
   /// (only a point beyond a fresh one's edge, more than submap_margin_m past the scan range, would read
   /// its cell instead of unknown). 0: no wider (kept only while the car stands). Must be >= 0.
   double submap_reuse_m = 6.0;
+  /// With no map update: the matcher's field (the likelihood matcher's distance transform) is made once,
+  /// over every tile of the map, when the localizer starts, and kept; no sub-map per match. false: per
+  /// sub-map (submap_reuse_m). Ignored with a map update (the map changes under the field).
+  bool static_map_field = false;
+  /// Odometry faults (a frozen odometry, then the missed motion released in one step): the match starts
+  /// from the odometry's prediction or from the last match's pose moved as the previous matches moved
+  /// (constant velocity), whichever the scan fits better by fault_margin (MapMatcher::quick_fit); when the
+  /// latter, the odometry since the last match is dropped for that motion. Needs a matcher with quick_fit.
+  bool odometry_fault_check = false;
+  double fault_margin = 0.05;
+  /// The two starts closer than this (position [m] and heading [rad]) are not compared: they lie in one
+  /// basin of the field and the refinement from either ends alike.
+  double fault_min_gap_m = 0.05;
+  double fault_min_gap_rad = 0.03;
+  /// Motion the constant-velocity start took beyond the odometry is paid back by the odometry's next
+  /// steps (a release counts only once) for this long [s], then forgotten.
+  double fault_credit_s = 3.0;
   /// Eq. 1 matcher only: the occupancy vector thinned to at most this many points (0: all). The
   /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
   std::size_t max_points = 6000;

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "perennial/core/error.hpp"
 
@@ -104,14 +105,23 @@ LikelihoodField::LikelihoodField(const map::SubMap& map, const LikelihoodFieldOp
   f.resize(w);
   d.resize(w);
   const double two_sigma2 = 2.0 * options.sigma_m * options.sigma_m;
+  // The squared distances are whole numbers of cells (squared): the field and the distance of each one
+  // below the cap from a table, not an exp and a sqrt per cell (a whole map is a few million cells).
+  const auto table_size = static_cast<std::size_t>(std::ceil(far)) + 1;
+  std::vector<float> table_distance(table_size), table_field(table_size);
+  for (std::size_t q = 0; q < table_size; ++q) {
+    const double dist = std::min(std::sqrt(static_cast<double>(q)) * resolution_, max_distance_m_);
+    table_distance[q] = static_cast<float>(dist);
+    table_field[q] = dist >= max_distance_m_ ? 0.0F : static_cast<float>(std::exp(-dist * dist / two_sigma2));
+  }
   for (std::size_t iy = 0; iy < h; ++iy) {
     for (std::size_t ix = 0; ix < w; ++ix) f[ix] = grid[iy * w + ix];
     distance_transform_1d(f, d, v, z);
     for (std::size_t ix = 0; ix < w; ++ix) {
-      const double dist = std::min(std::sqrt(d[ix]) * resolution_, max_distance_m_);
-      distance_[iy * w + ix] = static_cast<float>(dist);
-      field_[iy * w + ix] =
-          dist >= max_distance_m_ ? 0.0F : static_cast<float>(std::exp(-dist * dist / two_sigma2));
+      const auto q =
+          static_cast<std::size_t>(std::min(std::llround(d[ix]), static_cast<long long>(table_size - 1)));
+      distance_[iy * w + ix] = table_distance[q];
+      field_[iy * w + ix] = table_field[q];
     }
   }
 }
@@ -128,23 +138,6 @@ bool LikelihoodField::covers(Vec2 center, double radius) const {
          center.y + radius <= origin_m_.y + height_ * resolution_;
 }
 
-LikelihoodField::Sample LikelihoodField::sample(double x, double y) const {
-  Sample s;
-  // Cell centres at integer + 0.5 in cell units from the south-west corner.
-  const double u = (x - origin_m_.x) * inverse_resolution_ - 0.5;
-  const double v = (y - origin_m_.y) * inverse_resolution_ - 0.5;
-  const double fu = std::floor(u), fv = std::floor(v);
-  if (!(fu >= 0.0 && fv >= 0.0 && fu + 1.0 < width_ && fv + 1.0 < height_)) return s;
-  const int i = static_cast<int>(fu), j = static_cast<int>(fv);
-  const double a = u - fu, b = v - fv;
-  const double m00 = at(i, j), m10 = at(i + 1, j), m01 = at(i, j + 1), m11 = at(i + 1, j + 1);
-  s.value = (1 - b) * ((1 - a) * m00 + a * m10) + b * ((1 - a) * m01 + a * m11);
-  s.d_dx = ((1 - b) * (m10 - m00) + b * (m11 - m01)) * inverse_resolution_;
-  s.d_dy = ((1 - a) * (m01 - m00) + a * (m11 - m10)) * inverse_resolution_;
-  s.inside = true;
-  return s;
-}
-
 double likelihood_score(const LikelihoodField& field, std::span<const Point2f> points, const Pose2& pose) {
   if (points.empty()) return 0.0;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
@@ -159,7 +152,8 @@ namespace {
 struct Normal {
   Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
-  double cost = 0.0;  // sum (1 - f)^2 over all points (outside: residual 1, no gradient)
+  double cost = 0.0;       // sum (1 - f)^2 over all points (outside: residual 1, no gradient)
+  double value_sum = 0.0;  // sum f (the score times the points)
 };
 
 /// The normal equations of sum_i (1 - f(T p_i))^2 at `pose` (the scan-to-map step of Hector mapping,
@@ -172,6 +166,7 @@ Normal normal_equations(const LikelihoodField& field, std::span<const Point2f> p
     const LikelihoodField::Sample sm = field.sample(pose.x + rx, pose.y + ry);
     const double r = 1.0 - sm.value;
     n.cost += r * r;
+    n.value_sum += sm.value;
     if (!sm.inside) continue;
     // d(1 - f)/d(x, y, yaw) = -(df/dx, df/dy, df/dx * -ry + df/dy * rx).
     const Eigen::Vector3d J(-sm.d_dx, -sm.d_dy, -(sm.d_dx * -ry + sm.d_dy * rx));
@@ -182,6 +177,85 @@ Normal normal_equations(const LikelihoodField& field, std::span<const Point2f> p
 }
 
 }  // namespace
+
+double likelihood_score_thinned(const LikelihoodField& field, std::span<const Point2f> points,
+                                const Pose2& pose, std::size_t max_points) {
+  if (points.empty() || max_points == 0) return 0.0;
+  const std::size_t k = std::min(max_points, points.size());
+  const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
+  double sum = 0.0;
+  for (std::size_t i = 0; i < k; ++i) {
+    const Point2f& p = points[i * points.size() / k];
+    sum += field.sample(pose.x + c * p.x - s * p.y, pose.y + s * p.x + c * p.y).value;
+  }
+  return sum / static_cast<double>(k);
+}
+
+MatchResult refine_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
+                                    const Pose2& start, const Eigen::Matrix3d& no_fit_covariance,
+                                    const LikelihoodMatcherOptions& o) {
+  MatchResult m;
+  m.pose = start;
+  m.covariance = no_fit_covariance;
+  if (points.empty() || field.empty()) return m;
+  // Levenberg-Marquardt on all points (a step is kept only if it lowers the cost).
+  Pose2 pose = start;
+  Normal n = normal_equations(field, points, pose);
+  double lambda = 1e-3;
+  for (m.iterations = 0; m.iterations < o.max_iterations; ++m.iterations) {
+    Eigen::Matrix3d A = n.H;
+    A.diagonal() *= 1.0 + lambda;
+    A.diagonal().array() += 1e-9;
+    const Eigen::Vector3d delta = A.ldlt().solve(-n.g);
+    if (!delta.allFinite()) break;
+    const Pose2 trial{pose.x + delta(0), pose.y + delta(1), normalize_angle(pose.yaw + delta(2))};
+    if (std::hypot(trial.x - start.x, trial.y - start.y) > o.max_shift_m ||
+        std::abs(normalize_angle(trial.yaw - start.yaw)) > o.max_yaw_shift_rad)
+      break;  // left the basin the start is in: keep what we have
+    const Normal t = normal_equations(field, points, trial);
+    if (t.cost < n.cost) {
+      pose = trial;
+      n = t;
+      lambda = std::max(lambda * 0.3, 1e-7);
+      if (std::hypot(delta(0), delta(1)) < o.converged_step_m && std::abs(delta(2)) < o.converged_step_rad) {
+        m.refined = true;
+        ++m.iterations;
+        break;
+      }
+    } else {
+      lambda *= 10.0;
+      if (lambda > o.max_lambda) {
+        m.refined = true;  // no step lowers the cost: at the minimum
+        break;
+      }
+    }
+  }
+  m.pose = pose;
+  // The mean field value at the pose: the cost's own samples (n.mean_value), no second pass.
+  m.score = n.value_sum / static_cast<double>(points.size());
+  m.points = points.size();
+  m.accepted = m.score >= o.acceptance_score;
+
+  // Covariance: residual variance times the inverse Hessian, the points counted as effective_points
+  // independent ones; inverted through the eigen-decomposition with a relative floor so that a direction
+  // the walls do not constrain (a corridor's axis) comes out uncertain rather than negative.
+  const double count = static_cast<double>(points.size());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (n.H + n.H.transpose()));
+  const Eigen::Vector3d l = es.eigenvalues();
+  if (l.maxCoeff() > 0.0) {
+    const double floor = 1e-9 * l.maxCoeff();
+    const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor),
+                                1.0 / std::max(l(2), floor));
+    const double sigma2 = std::max(n.cost / count, 1e-4);
+    Eigen::Matrix3d cov = es.eigenvectors() * inv_l.asDiagonal() * es.eigenvectors().transpose() * sigma2 *
+                          (count / o.effective_points);
+    cov(0, 0) = std::max(cov(0, 0), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
+    cov(1, 1) = std::max(cov(1, 1), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
+    cov(2, 2) = std::max(cov(2, 2), o.min_sigma_yaw_result_rad * o.min_sigma_yaw_result_rad);
+    m.covariance = cov;
+  }
+  return m;
+}
 
 MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
                                    const Pose2& predicted, const Eigen::Matrix3d& predicted_covariance,
@@ -207,75 +281,43 @@ MatchResult match_likelihood_field(const LikelihoodField& field, std::span<const
   const double predicted_score = likelihood_score(field, thin, predicted);
   Pose2 sampled = predicted;
   double sampled_score = -1.0;
-  for (int i = 0; i < o.num_poses; ++i) {
-    const Pose2 p{predicted.x + sx * n01(rng), predicted.y + sy * n01(rng),
-                  normalize_angle(predicted.yaw + syaw * n01(rng))};
-    const double v = likelihood_score(field, thin, p);
-    if (v > sampled_score) {
-      sampled_score = v;
-      sampled = p;
+  if (o.coarse_points > 0 && o.coarse_points < thin.size()) {
+    // Coarse to fine: every pose on a few points, the most promising again on the sample points.
+    std::vector<std::pair<double, Pose2>> coarse;
+    coarse.reserve(static_cast<std::size_t>(o.num_poses));
+    for (int i = 0; i < o.num_poses; ++i) {
+      const Pose2 p{predicted.x + sx * n01(rng), predicted.y + sy * n01(rng),
+                    normalize_angle(predicted.yaw + syaw * n01(rng))};
+      coarse.emplace_back(likelihood_score_thinned(field, thin, p, o.coarse_points), p);
+    }
+    const std::size_t keep = std::min(o.coarse_keep, coarse.size());
+    std::partial_sort(coarse.begin(), coarse.begin() + static_cast<std::ptrdiff_t>(keep), coarse.end(),
+                      [](const auto& a, const auto& b) { return a.first > b.first; });
+    for (std::size_t i = 0; i < keep; ++i) {
+      const double v = likelihood_score(field, thin, coarse[i].second);
+      if (v > sampled_score) {
+        sampled_score = v;
+        sampled = coarse[i].second;
+      }
+    }
+  } else {
+    for (int i = 0; i < o.num_poses; ++i) {
+      const Pose2 p{predicted.x + sx * n01(rng), predicted.y + sy * n01(rng),
+                    normalize_angle(predicted.yaw + syaw * n01(rng))};
+      const double v = likelihood_score(field, thin, p);
+      if (v > sampled_score) {
+        sampled_score = v;
+        sampled = p;
+      }
     }
   }
-  m.evaluations = o.num_poses + 1;
   // The prediction starts the refinement unless a sample is clearly better: along a corridor every sample
   // on its axis scores the same, and starting from the best of them would add the spread as noise.
   const Pose2 best = sampled_score > predicted_score + o.sample_margin ? sampled : predicted;
 
-  // 2. Levenberg-Marquardt on all points from the best sample (a step is kept only if it lowers the cost).
-  Pose2 pose = best;
-  Normal n = normal_equations(field, points, pose);
-  double lambda = 1e-3;
-  for (m.iterations = 0; m.iterations < o.max_iterations; ++m.iterations) {
-    Eigen::Matrix3d A = n.H;
-    A.diagonal() *= 1.0 + lambda;
-    A.diagonal().array() += 1e-9;
-    const Eigen::Vector3d delta = A.ldlt().solve(-n.g);
-    if (!delta.allFinite()) break;
-    const Pose2 trial{pose.x + delta(0), pose.y + delta(1), normalize_angle(pose.yaw + delta(2))};
-    if (std::hypot(trial.x - best.x, trial.y - best.y) > o.max_shift_m ||
-        std::abs(normalize_angle(trial.yaw - best.yaw)) > o.max_yaw_shift_rad)
-      break;  // left the basin the samples found: keep what we have
-    const Normal t = normal_equations(field, points, trial);
-    if (t.cost < n.cost) {
-      pose = trial;
-      n = t;
-      lambda = std::max(lambda * 0.3, 1e-7);
-      if (std::hypot(delta(0), delta(1)) < 1e-4 && std::abs(delta(2)) < 1e-5) {
-        m.refined = true;
-        ++m.iterations;
-        break;
-      }
-    } else {
-      lambda *= 10.0;
-      if (lambda > 1e4) {
-        m.refined = true;  // no step lowers the cost: at the minimum
-        break;
-      }
-    }
-  }
-  m.pose = pose;
-  m.score = likelihood_score(field, points, pose);
-  m.points = points.size();
-  m.accepted = m.score >= o.acceptance_score;
-
-  // 3. Covariance: residual variance times the inverse Hessian, the points counted as effective_points
-  // independent ones; inverted through the eigen-decomposition with a relative floor so that a direction
-  // the walls do not constrain (a corridor's axis) comes out uncertain rather than negative.
-  const double count = static_cast<double>(points.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (n.H + n.H.transpose()));
-  const Eigen::Vector3d l = es.eigenvalues();
-  if (l.maxCoeff() > 0.0) {
-    const double floor = 1e-9 * l.maxCoeff();
-    const Eigen::Vector3d inv_l(1.0 / std::max(l(0), floor), 1.0 / std::max(l(1), floor),
-                                1.0 / std::max(l(2), floor));
-    const double sigma2 = std::max(n.cost / count, 1e-4);
-    Eigen::Matrix3d cov = es.eigenvectors() * inv_l.asDiagonal() * es.eigenvectors().transpose() * sigma2 *
-                          (count / o.effective_points);
-    cov(0, 0) = std::max(cov(0, 0), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
-    cov(1, 1) = std::max(cov(1, 1), o.min_sigma_xy_result_m * o.min_sigma_xy_result_m);
-    cov(2, 2) = std::max(cov(2, 2), o.min_sigma_yaw_result_rad * o.min_sigma_yaw_result_rad);
-    m.covariance = cov;
-  }
+  // 2. and 3. Levenberg-Marquardt from there, the covariance of the fit.
+  m = refine_likelihood_field(field, points, best, predicted_covariance, o);
+  m.evaluations = o.num_poses + 1;
   return m;
 }
 

@@ -9,6 +9,7 @@
 // stays inside it; a match is the best of random poses around the prediction, refined by
 // Levenberg-Marquardt on the bilinearly interpolated field, whose Hessian gives the covariance.
 #include <Eigen/Core>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <span>
@@ -43,8 +44,25 @@ class LikelihoodField {
     double d_dy = 0.0;
     bool inside = false;
   };
-  /// The field at map-frame position (x, y) [m].
-  [[nodiscard]] Sample sample(double x, double y) const;
+  /// The field at map-frame position (x, y) [m] (inline: the matcher's inner loop).
+  [[nodiscard]] Sample sample(double x, double y) const {
+    Sample s;
+    // Cell centres at integer + 0.5 in cell units from the south-west corner.
+    const double u = (x - origin_m_.x) * inverse_resolution_ - 0.5;
+    const double v = (y - origin_m_.y) * inverse_resolution_ - 0.5;
+    const double fu = std::floor(u), fv = std::floor(v);
+    if (!(fu >= 0.0 && fv >= 0.0 && fu + 1.0 < width_ && fv + 1.0 < height_)) return s;
+    const int i = static_cast<int>(fu), j = static_cast<int>(fv);
+    const double a = u - fu, b = v - fv;
+    const float* row =
+        &field_[static_cast<std::size_t>(j) * static_cast<std::size_t>(width_) + static_cast<std::size_t>(i)];
+    const double m00 = row[0], m10 = row[1], m01 = row[width_], m11 = row[width_ + 1];
+    s.value = (1 - b) * ((1 - a) * m00 + a * m10) + b * ((1 - a) * m01 + a * m11);
+    s.d_dx = ((1 - b) * (m10 - m00) + b * (m11 - m01)) * inverse_resolution_;
+    s.d_dy = ((1 - a) * (m01 - m00) + a * (m11 - m10)) * inverse_resolution_;
+    s.inside = true;
+    return s;
+  }
   /// The field at the centre of sub-map cell (ix, iy) (no bounds check).
   [[nodiscard]] float at(int ix, int iy) const { return field_[static_cast<std::size_t>(iy) * width_ + ix]; }
   /// Distance to the nearest obstacle at the centre of cell (ix, iy), capped at max_distance_m [m].
@@ -75,10 +93,19 @@ struct LikelihoodMatcherOptions {
   double min_sigma_yaw_rad = 0.01;  ///< floor of the search sigma in yaw [rad]
   double max_sigma_yaw_rad = 0.15;  ///< ceiling [rad]
   std::size_t sample_points = 120;  ///< points (evenly thinned) scoring the random poses; all refine
+  /// Coarse to fine: the random poses scored first on this many points, the best coarse_keep of them
+  /// again on sample_points (0: every pose on sample_points).
+  std::size_t coarse_points = 0;
+  std::size_t coarse_keep = 10;
   /// The best sample replaces the prediction as the refinement's start only when its mean field value is
   /// higher by this much (a corridor scores the same all along its axis).
   double sample_margin = 0.05;
-  int max_iterations = 25;          ///< Levenberg-Marquardt iterations
+  int max_iterations = 25;  ///< Levenberg-Marquardt iterations
+  /// Converged when a kept step moves less than this [m] and turns less than this [rad] ...
+  double converged_step_m = 1e-4;
+  double converged_step_rad = 1e-5;
+  /// ... or when the damping has grown past this with no step lowering the cost (at the minimum).
+  double max_lambda = 1e4;
   double max_shift_m = 0.6;         ///< the refinement may not move farther than this from the best sample
   double max_yaw_shift_rad = 0.15;  ///< nor turn more than this [rad]
   /// A match whose mean field value (1: every point on a wall) is under this feeds nothing to the filter.
@@ -86,12 +113,30 @@ struct LikelihoodMatcherOptions {
   double effective_points = 60.0;           ///< points of one scan are correlated: information of this many
   double min_sigma_xy_result_m = 0.01;      ///< floor of the reported position sigma [m]
   double min_sigma_yaw_result_rad = 0.002;  ///< floor of the reported yaw sigma [rad]
+  /// Local first (LikelihoodFieldMatcher): refine from the start it is given, and score the random poses
+  /// only when that fit is poor, under poor_fit_ratio times the recent typical score; the random poses
+  /// then spread at least fallback_min_sigma_* (a fit that failed says the prediction's own sigma is not
+  /// to be trusted). false: the random poses at every match (match_likelihood_field).
+  bool local_first = false;
+  double poor_fit_ratio = 0.85;
+  double fallback_min_sigma_xy_m = 0.15;
+  double fallback_min_sigma_yaw_rad = 0.10;
   LikelihoodFieldOptions field;
   void validate() const;
 };
 
 /// Mean field value of the points (robot frame) placed at `pose`.
 double likelihood_score(const LikelihoodField& field, std::span<const Point2f> points, const Pose2& pose);
+
+/// Mean field value of the points at `pose`, the points sampled evenly, at most `max_points` of them.
+double likelihood_score_thinned(const LikelihoodField& field, std::span<const Point2f> points,
+                                const Pose2& pose, std::size_t max_points);
+
+/// Levenberg-Marquardt on all points from `start` (no random poses) and the covariance of the fit:
+/// match_likelihood_field's step 2 and 3 (`no_fit_covariance` when the points constrain nothing).
+MatchResult refine_likelihood_field(const LikelihoodField& field, std::span<const Point2f> points,
+                                    const Pose2& start, const Eigen::Matrix3d& no_fit_covariance,
+                                    const LikelihoodMatcherOptions& options);
 
 /// Matches the points (robot frame) around `predicted` whose covariance sets the search spread. score: the
 /// mean field value over the points at the pose; accepted: score >= acceptance_score; refined: the
