@@ -283,7 +283,9 @@ const RegisterCommand kRegisterLocalize([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
       ->capture_default_str();
-  cmd->add_option("--seed", o.seed, "Seed of the random poses")->capture_default_str();
+  cmd->add_option("--seed", o.seed, "Seed of the random poses")
+      ->check(perennial::cli::non_negative_integer())
+      ->capture_default_str();
   cmd->add_flag(
       "--wait", o.cache.wait_for_lock,
       "Another process is updating the map: wait for it (default: fail at once); only with --update");

@@ -12,8 +12,10 @@ void TileGridOptions::validate() const {
     throw OptionsError(fmt::format("tile size ({} m) and resolution ({} m) must be positive", tile_size_m,
                                    resolution_m));
   const double n = tile_size_m / resolution_m;
-  if (std::abs(n - std::round(n)) > 1e-6 || n < 1.0 || n > 65535.0)
-    throw OptionsError(fmt::format("tile size {} m is not a whole number of {} m cells (1..65535)", tile_size_m,
+  // At most 4096 cells a side (16.8 million a tile, 16 MB a layer): a map.yaml asking for more would make
+  // every tile loaded a multi-gigabyte allocation (the paper's tiles are 300 cells a side).
+  if (std::abs(n - std::round(n)) > 1e-6 || n < 1.0 || n > 4096.0)
+    throw OptionsError(fmt::format("tile size {} m is not a whole number of {} m cells (1..4096)", tile_size_m,
                                    resolution_m));
 }
 
