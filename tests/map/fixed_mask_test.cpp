@@ -84,5 +84,34 @@ TEST(FixedMask, CliWritesMaskTiles) {
   EXPECT_FALSE(std::filesystem::exists(store.occupancy_path({0, 0})));  // a mask alone, no occupancy invented
 }
 
+// Found by fuzzing (fuzz_geojson): a Feature without "geometry" (here misspelt "geoidmetry"), a document
+// without it and a GeometryCollection without "geometries" read a missing member of a const json, an
+// assertion in nlohmann::json. Each is now an InputError naming the file and the feature.
+TEST(FixedMask, MissingGeometryMembersAreInputErrors) {
+  testing::TempDir dir("mask_missing");
+  const Georeference geo;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {R"({"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {"radius_m": 0.3},
+           "geoidmetry": {"type": "Point", "coordinates": [0, 0]}}]})",
+       "feature 0: no geometry type"},
+      {R"({"type": "Feature", "properties": {}})", "feature 0: no geometry type"},
+      {R"({"type": "GeometryCollection"})", ""},
+      {R"({"type": "FeatureCollection", "features": [3]})", "feature 0: malformed GeoJSON"},
+  };
+  for (const auto& [text, needle] : cases) {
+    std::ofstream(dir.path / "f.geojson") << text;
+    if (needle.empty()) {  // an empty collection: no shape
+      EXPECT_TRUE(read_mask_geojson(dir.path / "f.geojson", geo).empty()) << text;
+      continue;
+    }
+    try {
+      (void)read_mask_geojson(dir.path / "f.geojson", geo);
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("f.geojson: " + needle), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace perennial::map

@@ -4,6 +4,9 @@
 
 #include <fstream>
 #include <iomanip>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "perennial/core/error.hpp"
 #include "perennial/io/atomic_file.hpp"
@@ -18,18 +21,20 @@ namespace fs = std::filesystem;
 
 Tile patterned_tile(TileKey key, int side) {
   Tile t = Tile::unknown(key, side);
-  for (std::size_t i = 0; i < t.occupancy.size(); ++i) t.occupancy[i] = static_cast<std::uint8_t>((i * 7) % 101);
+  for (std::size_t i = 0; i < t.occupancy.size(); ++i)
+    t.occupancy[i] = static_cast<std::uint8_t>((i * 7) % 101);
   t.ensure_mask();
   for (std::size_t i = 0; i < t.fixed.size(); i += 13) t.fixed[i] = 1;
   return t;
 }
 
 TEST(TileCodec, EveryValueRoundTripsThroughItsPixel) {
-  for (int v = 0; v <= 100; ++v) EXPECT_EQ(pixel_to_occupancy(occupancy_to_pixel(static_cast<std::uint8_t>(v))), v);
-  EXPECT_EQ(occupancy_to_pixel(0), 255);    // free is white
-  EXPECT_EQ(occupancy_to_pixel(100), 0);    // occupied is black
-  EXPECT_EQ(occupancy_to_pixel(50), 127);   // unknown is mid grey
-  EXPECT_EQ(mask_to_pixel(1), 0);           // fixed is black
+  for (int v = 0; v <= 100; ++v)
+    EXPECT_EQ(pixel_to_occupancy(occupancy_to_pixel(static_cast<std::uint8_t>(v))), v);
+  EXPECT_EQ(occupancy_to_pixel(0), 255);   // free is white
+  EXPECT_EQ(occupancy_to_pixel(100), 0);   // occupied is black
+  EXPECT_EQ(occupancy_to_pixel(50), 127);  // unknown is mid grey
+  EXPECT_EQ(mask_to_pixel(1), 0);          // fixed is black
 }
 
 TEST(TileStore, TilesAndMasksRoundTripWithNegativeKeys) {
@@ -60,10 +65,10 @@ TEST(TileStore, MetadataRoundTripsAndAcceptsUtmOrigin) {
   // A user-written manifest with a UTM origin.
   fs::create_directories(dir.path / "utm");
   const auto utm = m.georeference.origin_utm();
-  std::ofstream(dir.path / "utm" / "map.yaml") << std::setprecision(12) << "tile_size_m: 30\nresolution_m: 0.1\ngeoreference:\n  origin_utm:\n"
-                                               << "    zone: " << utm.zone << "\n    hemisphere: north\n"
-                                               << "    easting_m: " << utm.easting << "\n    northing_m: "
-                                               << utm.northing << "\n";
+  std::ofstream(dir.path / "utm" / "map.yaml")
+      << std::setprecision(12) << "tile_size_m: 30\nresolution_m: 0.1\ngeoreference:\n  origin_utm:\n"
+      << "    zone: " << utm.zone << "\n    hemisphere: north\n"
+      << "    easting_m: " << utm.easting << "\n    northing_m: " << utm.northing << "\n";
   const TileStore u = TileStore::open(dir.path / "utm");
   EXPECT_NEAR(u.metadata().georeference.origin().longitude_deg, -1.55, 1e-7);
   // Reopening with another geometry is refused rather than mixing tile sizes.
@@ -80,6 +85,30 @@ TEST(TileStore, MissingOrBrokenManifestIsAClearError) {
   }
   std::ofstream(dir.path / "map.yaml") << "tile_size_m: 30\n";
   EXPECT_THROW(TileStore::open(dir.path), InputError);
+}
+
+// Found by fuzzing (fuzz_map_yaml): a georeference that is a scalar made yaml-cpp throw YAML::BadSubscript
+// out of read_map_metadata; an origin off the globe or an impossible UTM zone is refused too.
+TEST(TileStore, ManifestWithBadGeoreferenceIsAnErrorNamingTheFile) {
+  testing::TempDir dir("bad_georeference");
+  const std::string head = "tile_size_m: 30\nresolution_m: 0.1\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"georeference: \"frame ENU\"\n", "map.yaml:3: field 'georeference' is not a map"},
+      {"georeference:\n  origin: [1, 2]\n", "map.yaml:4: field 'origin' is not a map"},
+      {"georeference:\n  origin: {latitude_deg: 95, longitude_deg: 0}\n", "field 'latitude_deg' is 95"},
+      {"georeference:\n  origin: {latitude_deg: .nan, longitude_deg: 0}\n", "field 'latitude_deg' is nan"},
+      {"georeference:\n  origin_utm: {zone: 99, hemisphere: north, easting_m: 5e5, northing_m: 5e6}\n",
+       "origin_utm is not a valid UTM position"},
+  };
+  for (const auto& [text, needle] : cases) {
+    std::ofstream(dir.path / "map.yaml") << head << text;
+    try {
+      (void)read_map_metadata(dir.path / "map.yaml");
+      ADD_FAILURE() << "no error for " << text;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(TileStore, CorruptTruncatedOrWrongSizeTileIsAnErrorNamingTheFile) {
@@ -101,7 +130,8 @@ TEST(TileStore, CorruptTruncatedOrWrongSizeTileIsAnErrorNamingTheFile) {
   expect_error_naming_file({0, 0});
   std::ofstream(store.occupancy_path({1, 0})) << "this is not a png";  // garbage
   expect_error_naming_file({1, 0});
-  io::write_gray_png(store.occupancy_path({2, 0}), io::GrayImage{100, 300, std::vector<std::uint8_t>(30000, 0)});
+  io::write_gray_png(store.occupancy_path({2, 0}),
+                     io::GrayImage{100, 300, std::vector<std::uint8_t>(30000, 0)});
   expect_error_naming_file({2, 0});  // wrong size
 }
 

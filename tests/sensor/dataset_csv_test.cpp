@@ -15,7 +15,8 @@ class DatasetCsv : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("perennial_dataset_csv_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+           ("perennial_dataset_csv_" +
+            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -38,7 +39,8 @@ class DatasetCsv : public ::testing::Test {
 };
 
 TEST_F(DatasetCsv, WheelSpeedsRoundTrip) {
-  const std::vector<WheelSpeeds> rows = {{1617685545.0, 1.0, 1.01, 0.99, 1.02}, {1617685545.02, -0.5, 0.0, 3.25, 4.5}};
+  const std::vector<WheelSpeeds> rows = {{1617685545.0, 1.0, 1.01, 0.99, 1.02},
+                                         {1617685545.02, -0.5, 0.0, 3.25, 4.5}};
   const auto p = dir_ / "w.csv";
   write_wheel_speeds_csv(p, rows);
   const auto back = read_wheel_speeds_csv(p);
@@ -75,7 +77,8 @@ TEST_F(DatasetCsv, ImuGpsAndTruePoseRoundTrip) {
 }
 
 TEST_F(DatasetCsv, BadRowNamesFileAndLine) {
-  const auto p = write("w.csv", std::string(kWheelSpeedsHeader) + "\n1.0,1,1,1,1\n1.02,1,1,1,1\n1.04,1,x,1,1\n");
+  const auto p =
+      write("w.csv", std::string(kWheelSpeedsHeader) + "\n1.0,1,1,1,1\n1.02,1,1,1,1\n1.04,1,x,1,1\n");
   expect_error([&] { (void)read_wheel_speeds_csv(p); }, p.string() + ":4:");
 }
 
@@ -126,7 +129,8 @@ TEST_F(DatasetCsv, DayDatasetRoundTrip) {
   d.T_car_lidar = {0.5, 0.01, 1.85, 0.0035, -0.006, 0.0087};
   d.gps_antenna_car_m = {1.0, 0.0, 1.6};
   d.sensors.gps_sigma_horizontal_m = 0.02;
-  d.files = {dir_ / "lidar.pcap", dir_ / "wheel_speeds.csv", dir_ / "imu.csv", dir_ / "gps.csv", dir_ / "true_pose.csv"};
+  d.files = {dir_ / "lidar.pcap", dir_ / "wheel_speeds.csv", dir_ / "imu.csv", dir_ / "gps.csv",
+             dir_ / "true_pose.csv"};
   write_wheel_speeds_csv(d.files.wheel_speeds, {{1618390800.25, 0, 0, 0, 0}});
   write_imu_csv(d.files.imu, {{1618390800.25, 0, 0, 0}});
   write_gps_csv(d.files.gps, {});
@@ -157,6 +161,19 @@ TEST_F(DatasetCsv, DayDatasetMissingKeyOrFileIsNamed) {
   write("dataset.yaml", "format: perennial-day\nversion: 1\nday: 3\n");
   expect_error([&] { (void)load_day_dataset(dir_); }, "missing key 'local_time'");
   expect_error([&] { (void)load_day_dataset(dir_ / "nowhere"); }, "dataset.yaml: cannot open");
+}
+
+// Found by fuzzing (fuzz_dataset_yaml): a document or a section that is a scalar or a list made
+// yaml-cpp throw YAML::BadSubscript out of the reader.
+TEST_F(DatasetCsv, DayDatasetThatIsNotAMapIsNamed) {
+  write("dataset.yaml", "rosbag2_");
+  expect_error([&] { (void)load_day_dataset(dir_); }, "dataset.yaml:1: 'the document' is not a map of keys");
+  write("dataset.yaml", "- format\n- version\n");
+  expect_error([&] { (void)load_day_dataset(dir_); }, "'the document' is not a map of keys");
+  write("dataset.yaml",
+        "format: perennial-day\nversion: 1\nday: 3\nlocal_time: x\nstart_time_unix_s: 1\n"
+        "end_time_unix_s: 2\ngeoreference: [1, 2]\n");
+  expect_error([&] { (void)load_day_dataset(dir_); }, "dataset.yaml:7: 'georeference' is not a map of keys");
 }
 
 }  // namespace

@@ -1,14 +1,14 @@
-#include "perennial/sensor/velodyne/vlp16_calibration.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 
 #include "perennial/core/error.hpp"
+#include "perennial/sensor/velodyne/vlp16_calibration.hpp"
 #include "perennial/sensor/velodyne/vlp16_decoder.hpp"
 #include "perennial/sensor/velodyne/vlp16_packet_encoder.hpp"
 
@@ -16,7 +16,8 @@ namespace perennial::sensor {
 namespace {
 
 std::filesystem::path write_temp(const std::string& name, const std::string& text) {
-  const auto file = std::filesystem::temp_directory_path() / ("perennial_" + std::to_string(::getpid()) + "_" + name);
+  const auto file =
+      std::filesystem::temp_directory_path() / ("perennial_" + std::to_string(::getpid()) + "_" + name);
   std::ofstream(file) << text;
   return file;
 }
@@ -26,8 +27,10 @@ std::string lasers_yaml(double rot0, double vert_offset0, double horiz_offset0, 
   for (int i = 0; i < 16; ++i) {
     const double el = vlp16::kDefaultElevation_deg[i] * std::numbers::pi / 180.0;
     s += "  - {laser_id: " + std::to_string(i) + ", vert_correction: " + std::to_string(el) +
-         (i == 0 ? ", rot_correction: " + std::to_string(rot0) + ", vert_offset_correction: " + std::to_string(vert_offset0) +
-                       ", horiz_offset_correction: " + std::to_string(horiz_offset0) + ", dist_correction: " + std::to_string(dist0)
+         (i == 0 ? ", rot_correction: " + std::to_string(rot0) +
+                       ", vert_offset_correction: " + std::to_string(vert_offset0) +
+                       ", horiz_offset_correction: " + std::to_string(horiz_offset0) +
+                       ", dist_correction: " + std::to_string(dist0)
                  : std::string()) +
          "}\n";
   }
@@ -84,17 +87,34 @@ TEST(VelodyneCalibration, OffsetsMoveThePoint) {
 TEST(VelodyneCalibration, BadFilesNameTheFile) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"short.yaml", "lasers:\n  - {laser_id: 0, vert_correction: 0.1}\n"},
-      {"model.yaml", [] {
+      {"model.yaml",
+       [] {
          std::string s = lasers_yaml(0, 0, 0, 0);
          s.replace(s.find("num_lasers: 16"), 14, "num_lasers: 32");
          return s;
        }()},
-      {"degrees.yaml", [] {
+      {"degrees.yaml",
+       [] {
          std::string s = lasers_yaml(0, 0, 0, 0);
          s.replace(s.find("vert_correction: -0.2"), 21, "vert_correction: -15.0");
          return s;
        }()},
       {"syntax.yaml", "lasers: [ {laser_id: 0\n"},
+      // Not finite: a NaN elevation passed the "degrees?" check, a NaN offset went into every point.
+      {"nan_vert.yaml",
+       [] {
+         std::string s = lasers_yaml(0, 0, 0, 0);
+         const auto at = s.find("vert_correction: -0.2");
+         s.replace(at, s.find_first_of(",}", at) - at, "vert_correction: .nan");
+         return s;
+       }()},
+      {"nan_offset.yaml", lasers_yaml(0, std::numeric_limits<double>::quiet_NaN(), 0, 0)},
+      {"inf_resolution.yaml",
+       [] {
+         std::string s = lasers_yaml(0, 0, 0, 0);
+         s.replace(s.find("distance_resolution: 0.002"), 26, "distance_resolution: .inf");
+         return s;
+       }()},
   };
   for (const auto& [name, text] : cases) {
     const auto file = write_temp(name, text);
@@ -107,6 +127,7 @@ TEST(VelodyneCalibration, BadFilesNameTheFile) {
     std::filesystem::remove(file);
   }
   EXPECT_THROW((void)Vlp16Calibration::load_yaml("/nonexistent/calib.yaml"), InputError);
+  EXPECT_THROW((void)Vlp16Calibration::load_yaml("/dev/zero"), InputError);  // would hang reading
 }
 
 }  // namespace

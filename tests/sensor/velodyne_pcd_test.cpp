@@ -1,12 +1,14 @@
-#include "perennial/sensor/velodyne/pcd_io.hpp"
-
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <tuple>
+#include <vector>
 
 #include "perennial/core/error.hpp"
+#include "perennial/sensor/velodyne/pcd_io.hpp"
 
 namespace perennial::sensor {
 namespace {
@@ -42,9 +44,10 @@ TEST(VelodynePcd, RevolutionRoundTripsThroughBinaryPcd) {
 
 TEST(VelodynePcd, ReadsAsciiWithCountsAndIntegerTypes) {
   const auto file = temp_path("ascii.pcd");
-  std::ofstream(file) << "# comment\nVERSION 0.7\nFIELDS x rgb n ring\nSIZE 4 4 4 2\nTYPE F U F I\nCOUNT 1 1 2 1\n"
-                         "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
-                         "1.5 255 0.1 0.2 -3\n-2 7 0.3 0.4 12\n";
+  std::ofstream(file)
+      << "# comment\nVERSION 0.7\nFIELDS x rgb n ring\nSIZE 4 4 4 2\nTYPE F U F I\nCOUNT 1 1 2 1\n"
+         "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n"
+         "1.5 255 0.1 0.2 -3\n-2 7 0.3 0.4 12\n";
   const PcdCloud c = read_pcd(file);
   ASSERT_EQ(c.size(), 2u);
   EXPECT_EQ(c.field_names, (std::vector<std::string>{"x", "rgb", "n_0", "n_1", "ring"}));
@@ -56,7 +59,8 @@ TEST(VelodynePcd, ReadsAsciiWithCountsAndIntegerTypes) {
 }
 
 TEST(VelodynePcd, BadFilesAreRejectedWithTheFileName) {
-  const std::string header = "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n";
+  const std::string header =
+      "VERSION 0.7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\n";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"cut.pcd", header + "DATA binary\n" + std::string(12, '\0')},  // 3 points need 24 bytes
       {"ascii_cut.pcd", header + "DATA ascii\n1 2\n3 4\n5\n"},
@@ -75,6 +79,35 @@ TEST(VelodynePcd, BadFilesAreRejectedWithTheFileName) {
     }
     std::filesystem::remove(file);
   }
+}
+
+// Found by fuzzing (fuzz_pcd): COUNT 18888888888888888 made the reader name that many columns (a timeout);
+// a huge POINTS reserved that many values. Counts are now bounded by the bytes left in the file.
+TEST(VelodynePcd, CountsBeyondTheFileAreRejectedBeforeAllocating) {
+  const std::vector<std::tuple<std::string, std::string, std::string>> cases = {
+      {"count.pcd",
+       "FIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 18888888888888888 1\nWIDTH 3\nHEIGHT 1\nPOINTS 3\nDATA "
+       "ascii\n1 2\n",
+       "field 'x' has COUNT 18888888888888888, more than the 4 bytes of data"},
+      {"points.pcd", "FIELDS x\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 1000000000000\nHEIGHT 1\nDATA binary\n1234",
+       "POINTS 1000000000000 of 4 bytes or more do not fit in the 4 bytes of data"},
+      {"overflow.pcd",
+       "FIELDS x\nSIZE 4\nTYPE F\nCOUNT 1\nWIDTH 4294967296\nHEIGHT 4294967296\nDATA ascii\n1\n",
+       "WIDTH x HEIGHT overflows"},
+  };
+  for (const auto& [name, text, part] : cases) {
+    const auto file = temp_path(name);
+    std::ofstream(file, std::ios::binary) << text;
+    try {
+      (void)read_pcd(file);
+      ADD_FAILURE() << name << " was accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(file.string() + ": line "), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+    std::filesystem::remove(file);
+  }
+  EXPECT_THROW((void)read_pcd("/dev/zero"), InputError);  // not a regular file
 }
 
 }  // namespace

@@ -102,6 +102,13 @@ TEST_F(WorldChecks, UnknownParkingRowKey) {
       "unknown key 'pich_m' in a parking row");
 }
 
+// Found reading the parser next to fuzz_world_yaml: a row count is bounded before its spaces are made.
+TEST_F(WorldChecks, ParkingRowCountIsBounded) {
+  expect_error(
+      edit(8, "  - {area: A, first_center: [5, 4], direction_deg: 0, count: 2000000000, yaw_deg: 90}"), 8,
+      "'count' must be in 1..1000");
+}
+
 TEST_F(WorldChecks, UnknownKeysInEveryOtherMap) {
   expect_error(edit(3, "origin: {latitude_deg: 47.2, longitude_deg: -1.5, altitude_m: 40, alt: 3}"), 3,
                "unknown key 'alt' in origin");

@@ -21,6 +21,15 @@ using nlohmann::json;
 constexpr double kMaxShapeSize_m = 1000.0;
 constexpr double kMaxShapeCells = 4e8;
 
+// o[key] of a const json that is no object or lacks the key is undefined behaviour (an assert in
+// nlohmann::json, found by fuzzing): a missing member reads as null instead.
+const json& member(const json& o, const char* key) {
+  static const json null_value;
+  if (!o.is_object()) return null_value;
+  const auto it = o.find(key);
+  return it == o.end() ? null_value : *it;
+}
+
 struct GeoJsonReader {
   const std::filesystem::path& file;
   const Georeference& geo;
@@ -56,18 +65,18 @@ struct GeoJsonReader {
   }
   void geometry(const json& g, const json& properties, const MaskRasterOptions& o) {
     if (!g.is_object() || !g.contains("type")) fail("no geometry type");
-    const std::string type = g["type"].get<std::string>();
+    const std::string type = member(g, "type").get<std::string>();
     const auto prop = [&](const char* key, double fallback) {
       return properties.is_object() && properties.contains(key) && properties[key].is_number()
                  ? properties[key].get<double>()
                  : fallback;
     };
     if (type == "GeometryCollection") {
-      for (const auto& sub : g["geometries"]) geometry(sub, properties, o);
+      for (const auto& sub : member(g, "geometries")) geometry(sub, properties, o);
       return;
     }
     if (!g.contains("coordinates")) fail(fmt::format("{} without coordinates", type));
-    const json& c = g["coordinates"];
+    const json& c = member(g, "coordinates");
     if (type == "Polygon") {
       polygon(c);
     } else if (type == "MultiPolygon") {
@@ -157,12 +166,12 @@ std::vector<MaskShape> read_mask_geojson(const std::filesystem::path& file,
   try {
     const std::string type = root.value("type", "");
     if (type == "FeatureCollection") {
-      for (const auto& f : root["features"]) {
-        reader.geometry(f["geometry"], f.value("properties", json::object()), defaults);
+      for (const auto& f : member(root, "features")) {
+        reader.geometry(member(f, "geometry"), f.value("properties", json::object()), defaults);
         ++reader.feature;
       }
     } else if (type == "Feature") {
-      reader.geometry(root["geometry"], root.value("properties", json::object()), defaults);
+      reader.geometry(member(root, "geometry"), root.value("properties", json::object()), defaults);
     } else {
       reader.geometry(root, json::object(), defaults);
     }

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
+
 #include "perennial/core/error.hpp"
 #include "perennial/io/atomic_file.hpp"
 #include "perennial/io/regular_file.hpp"
@@ -67,6 +69,23 @@ T required(const YAML::Node& node, const char* key, const std::filesystem::path&
   }
 }
 
+/// node[key] must be a map: yaml-cpp's operator[] throws YAML::BadSubscript on a scalar or a sequence
+/// (found by fuzzing).
+YAML::Node section(const YAML::Node& node, const char* key, const std::filesystem::path& file) {
+  const YAML::Node v = node[key];
+  if (!v) throw InputError(fmt::format("{}: missing field '{}'", file.string(), key));
+  if (!v.IsMap())
+    throw InputError(fmt::format("{}:{}: field '{}' is not a map", file.string(), v.Mark().line + 1, key));
+  return v;
+}
+
+double finite(double v, const char* key, const std::filesystem::path& file, double limit) {
+  if (!(std::abs(v) <= limit))
+    throw InputError(
+        fmt::format("{}: field '{}' is {}, not in [-{}, {}]", file.string(), key, v, limit, limit));
+  return v;
+}
+
 }  // namespace
 
 MapMetadata read_map_metadata(const std::filesystem::path& file) {
@@ -88,20 +107,33 @@ MapMetadata read_map_metadata(const std::filesystem::path& file) {
   } catch (const OptionsError& e) {
     throw InputError(fmt::format("{}: {}", file.string(), e.what()));
   }
-  const YAML::Node geo = root["georeference"];
-  if (!geo) throw InputError(fmt::format("{}: missing field 'georeference'", file.string()));
-  if (const YAML::Node o = geo["origin"]) {
-    m.georeference = Georeference(GeoPoint{required<double>(o, "latitude_deg", file),
-                                           required<double>(o, "longitude_deg", file),
-                                           o["altitude_m"] ? required<double>(o, "altitude_m", file) : 0.0});
-  } else if (const YAML::Node u = geo["origin_utm"]) {
+  const YAML::Node geo = section(root, "georeference", file);
+  // An origin off the globe would give NaN positions far from the cause; GeographicLib throws its own
+  // exception for a UTM zone or coordinates out of range.
+  constexpr double kMaxAltitude_m = 1e5;
+  if (geo["origin"]) {
+    const YAML::Node o = section(geo, "origin", file);
+    m.georeference = Georeference(GeoPoint{
+        finite(required<double>(o, "latitude_deg", file), "latitude_deg", file, 90.0),
+        finite(required<double>(o, "longitude_deg", file), "longitude_deg", file, 180.0),
+        o["altitude_m"] ? finite(required<double>(o, "altitude_m", file), "altitude_m", file, kMaxAltitude_m)
+                        : 0.0});
+  } else if (geo["origin_utm"]) {
+    const YAML::Node u = section(geo, "origin_utm", file);
     Georeference::Utm utm;
     utm.zone = required<int>(u, "zone", file);
     utm.northern = required<std::string>(u, "hemisphere", file) != "south";
-    utm.easting = required<double>(u, "easting_m", file);
-    utm.northing = required<double>(u, "northing_m", file);
-    m.georeference =
-        Georeference::from_utm(utm, u["altitude_m"] ? required<double>(u, "altitude_m", file) : 0.0);
+    utm.easting = finite(required<double>(u, "easting_m", file), "easting_m", file, 1e7);
+    utm.northing = finite(required<double>(u, "northing_m", file), "northing_m", file, 1e7);
+    const double altitude =
+        u["altitude_m"] ? finite(required<double>(u, "altitude_m", file), "altitude_m", file, kMaxAltitude_m)
+                        : 0.0;
+    try {
+      m.georeference = Georeference::from_utm(utm, altitude);
+    } catch (const std::exception& e) {  // GeographicLib::GeographicErr
+      throw InputError(
+          fmt::format("{}: origin_utm is not a valid UTM position ({})", file.string(), e.what()));
+    }
   } else {
     throw InputError(fmt::format("{}: georeference needs 'origin' (lat/lon) or 'origin_utm'", file.string()));
   }

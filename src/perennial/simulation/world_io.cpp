@@ -174,7 +174,10 @@ World read_world_yaml(const std::filesystem::path& path) {
     const Vec2 first = r.point_key(row, "first_center");
     const double dir = r.get<double>(row, "direction_deg") * kDeg;
     const int count = r.get<int>(row, "count");
-    if (count < 1) r.fail(row["count"], "'count' must be >= 1");
+    // Bounded before the spaces are made: a count of 2e9 would allocate for minutes (1000 spaces: 2.5 km).
+    constexpr int kMaxRowSpaces = 1000;
+    if (count < 1 || count > kMaxRowSpaces)
+      r.fail(row["count"], fmt::format("'count' must be in 1..{}", kMaxRowSpaces));
     const double yaw = r.get<double>(row, "yaw_deg") * kDeg;
     const double len = r.get_or(row, "length_m", 5.0), wid = r.get_or(row, "width_m", 2.5);
     const double pitch = r.get_or(row, "pitch_m", wid);

@@ -348,6 +348,56 @@ TEST(Ros1BagReader, RejectsTruncatedAndDamagedBags) {
   EXPECT_THROW(open_and_read(dir / "damaged.bag"), InputError);
 }
 
+// Found by fuzzing (fuzz_ros1_bag): librosbag's header parser (ros::Header::parse) trusts field lengths, and
+// a bag header field claiming more bytes than the header holds read ~1 MB past a heap buffer (ASan). The
+// bag is now walked before librosbag sees it: bad lengths and offsets are InputErrors naming the record.
+TEST(Ros1BagReader, RejectsHeaderFieldsAndOffsetsPointingOutside) {
+  const TempDir dir;
+  const auto expect_damaged = [&](const std::string& name, const std::string& bytes,
+                                  const std::string& part) {
+    write_file(dir / name, bytes);
+    try {
+      open_and_read(dir / name);
+      ADD_FAILURE() << name << ": no InputError";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find((dir / name).string() + ": damaged ROS 1 bag"), std::string::npos)
+          << e.what();
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+  };
+  const auto u32 = [](std::uint32_t v) {
+    return std::string{static_cast<char>(v), static_cast<char>(v >> 8), static_cast<char>(v >> 16),
+                       static_cast<char>(v >> 24)};
+  };
+  // The reduced fuzzer input: the bag header's third field says 0x000f0000 bytes in a 69-byte header.
+  const std::string field1 = "chunk_count=" + u32(0), field2 = "op=\x03";
+  const std::string header = u32(static_cast<std::uint32_t>(field1.size())) + field1 +
+                             u32(static_cast<std::uint32_t>(field2.size())) + field2 + u32(0x000f0000) +
+                             "index";
+  expect_damaged("field.bag",
+                 "#ROSBAG V2.0\n" + u32(static_cast<std::uint32_t>(header.size())) + header + u32(0),
+                 "record at offset 13 has a header field of 983040 bytes in the 5 bytes left");
+  // A bag whose index_pos, chunk_pos or index entries point between records.
+  const fs::path bag = dir / "whole.bag";
+  {
+    const auto writer = create_ros1_bag(bag);
+    const std::size_t id = writer->add_topic({"/imu", "sensor_msgs/Imu"});
+    for (const Written& m : make_messages(50)) writer->write(id, m.stamp, m.data);
+  }
+  const std::string whole = read_file(bag);
+  ASSERT_NO_THROW(open_and_read(bag));
+  const auto replaced = [&](const std::string& key, const std::string& value) {
+    std::string b = whole;
+    const auto at = b.find(key);
+    EXPECT_NE(at, std::string::npos) << key;
+    b.replace(at + key.size(), value.size(), value);
+    return b;
+  };
+  expect_damaged("index_pos.bag", replaced("index_pos=", u32(14) + u32(0)), "index_pos 14 is not the offset");
+  expect_damaged("chunk_pos.bag", replaced("chunk_pos=", u32(15) + u32(0)),
+                 "chunk_pos 15 that is not a chunk");
+}
+
 TEST(Ros1BagReader, RejectsATruncatedRealBag) {
   SKIP_WITHOUT_REAL_BAG();
   const TempDir dir;

@@ -18,6 +18,10 @@ constexpr int kFormatVersion = 1;
 struct Reader {
   std::string file;
   YAML::Node child(const YAML::Node& node, const std::string& key, const std::string& where) const {
+    // operator[] of a scalar or a sequence throws YAML::BadSubscript (found by fuzzing: "rosbag2_").
+    if (node.IsScalar() || node.IsSequence())
+      throw InputError(fmt::format("{}:{}: '{}' is not a map of keys", file, node.Mark().line + 1,
+                                   where.empty() ? "the document" : where.substr(0, where.size() - 1)));
     const YAML::Node n = node[key];
     if (!n) throw InputError(fmt::format("{}: missing key '{}{}'", file, where, key));
     return n;
