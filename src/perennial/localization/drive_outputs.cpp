@@ -75,8 +75,9 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "lost_events" << YAML::Value << YAML::BeginSeq;
   for (const LostEvent& e : s.lost_events) {
     out << YAML::BeginMap;
-    out << YAML::Key << "start_s" << YAML::Value << e.start_stamp;
-    out << YAML::Key << "end_s" << YAML::Value << e.end_stamp;
+    // Stamps are seconds since 1970: 6 significant digits would round them to 10 s.
+    out << YAML::Key << "start_s" << YAML::Value << YAML::DoublePrecision(16) << e.start_stamp;
+    out << YAML::Key << "end_s" << YAML::Value << YAML::DoublePrecision(16) << e.end_stamp;
     out << YAML::Key << "reason" << YAML::Value << e.reason;
     out << YAML::Key << "distance_m" << YAML::Value << e.distance_m;
     out << YAML::Key << "recovered" << YAML::Value << e.recovered;
