@@ -9,4 +9,9 @@ target_compile_definitions(perennial_tests PRIVATE
   PERENNIAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
   PERENNIAL_CLI_PATH="$<TARGET_FILE:perennial_cli>")
 add_dependencies(perennial_tests perennial_cli)
+# The test code itself is compiled at -O1 in release (the library and the CLI it drives stay at -O3): the
+# test units are GoogleTest-heavy and -O3 costs ~20 % more compile time for no run time that matters.
+if(CMAKE_BUILD_TYPE STREQUAL "Release")
+  target_compile_options(perennial_tests PRIVATE -O1)
+endif()
 gtest_discover_tests(perennial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
