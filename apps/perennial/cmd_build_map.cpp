@@ -23,7 +23,8 @@ struct BuildMapArgs {
   double resolution = 0.0;       // 0: the default of the input kind
   double tile_size = 30.0;
   std::string geopositioning = "elastic";
-  double icp_prior_xy = 0.0;  // 0: the default of the input kind
+  std::string poses_frame = "laser";  // CARMEN --poses: laser poses (the GMapping references), or robot
+  double icp_prior_xy = 0.0;          // 0: the default of the input kind
   double icp_prior_yaw = 0.0;
   int local_map_keyframes = -1;  // < 0: the default of the input kind
   perennial::mapping::BuildMapOptions options;
@@ -77,9 +78,12 @@ void run_build_map(BuildMapArgs a) {
   if (!messages)
     perennial::cli::refuse_recording_options(a.recording, a.dataset, carmen ? "CARMEN log" : "day folder");
   if (!carmen)
-    for (const char* o : {"--beam-spacing"})
+    for (const char* o : {"--beam-spacing", "--poses-frame"})
       if (a.cmd->count(o) > 0)
         throw perennial::OptionsError(fmt::format("{}: {} applies to CARMEN logs only", a.dataset, o));
+  if (a.cmd->count("--poses-frame") > 0 && a.poses.empty())
+    throw perennial::OptionsError("--poses-frame says which frame --poses FILE is in: give --poses");
+  a.options.carmen_poses_are_laser_poses = a.poses_frame == "laser";
   if (a.spacing == "pi/n")
     a.options.carmen.spacing = mp::BeamSpacing::kPiOverN;
   else if (a.spacing == "pi/(n-1)")
@@ -159,6 +163,11 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
   cmd->add_option("--max-range", o.occupancy.max_range_m, "VLP-16 points farther than this are dropped [m]")
       ->capture_default_str();
   cmd->add_option("--beam-spacing", args->spacing, "CARMEN FLASER beam step: pi/n or pi/(n-1)")
+      ->capture_default_str();
+  cmd->add_option(
+         "--poses-frame", args->poses_frame,
+         "CARMEN --poses: the frame they are in, laser (GMapping's references: docs/carmen.md) or robot")
+      ->check(CLI::IsMember({"laser", "robot"}))
       ->capture_default_str();
   cmd->add_option("--anchor-sigma", o.builder.anchor_sigma_m,
                   "Spring of a buffer's overlap frame to its optimised pose [m] (inf: GPS springs only)")

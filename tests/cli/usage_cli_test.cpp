@@ -38,5 +38,19 @@ TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
   EXPECT_EQ(run_cli("simulate --help").exit_code, 0);
 }
 
+TEST(UsageCli, ThePosesFrameIsForCarmenPosesOnly) {
+  const std::filesystem::path log =
+      std::filesystem::path(PERENNIAL_SHARED_DATA_DIR) / "carmen" / "intel.clf.bz2";
+  if (!std::filesystem::exists(log)) GTEST_SKIP() << "needs " << log;
+  const auto r =
+      run_cli("build-map --dataset " + log.string() + " --out /tmp/perennial_never --poses-frame robot");
+  EXPECT_EQ(r.exit_code, 64) << r.output;
+  EXPECT_NE(r.output.find("give --poses"), std::string::npos) << r.output;
+  EXPECT_EQ(
+      run_cli("build-map --dataset " + log.string() + " --out /tmp/perennial_never --poses-frame sensor")
+          .exit_code,
+      64);
+}
+
 }  // namespace
 }  // namespace perennial::testing
