@@ -1,22 +1,24 @@
 #include "perennial/map/tile_grid.hpp"
 
-#include <algorithm>
 #include <fmt/format.h>
+
+#include <algorithm>
 
 #include "perennial/core/error.hpp"
 
 namespace perennial::map {
 
 void TileGridOptions::validate() const {
-  if (!(tile_size_m > 0.0) || !(resolution_m > 0.0) || !std::isfinite(tile_size_m) || !std::isfinite(resolution_m))
-    throw OptionsError(fmt::format("tile size ({} m) and resolution ({} m) must be positive", tile_size_m,
-                                   resolution_m));
+  if (!(tile_size_m > 0.0) || !(resolution_m > 0.0) || !std::isfinite(tile_size_m) ||
+      !std::isfinite(resolution_m))
+    throw OptionsError(
+        fmt::format("tile size ({} m) and resolution ({} m) must be positive", tile_size_m, resolution_m));
   const double n = tile_size_m / resolution_m;
   // At most 4096 cells a side (16.8 million a tile, 16 MB a layer): a map.yaml asking for more would make
   // every tile loaded a multi-gigabyte allocation (the paper's tiles are 300 cells a side).
   if (std::abs(n - std::round(n)) > 1e-6 || n < 1.0 || n > 4096.0)
-    throw OptionsError(fmt::format("tile size {} m is not a whole number of {} m cells (1..4096)", tile_size_m,
-                                   resolution_m));
+    throw OptionsError(fmt::format("tile size {} m is not a whole number of {} m cells (1..4096)",
+                                   tile_size_m, resolution_m));
 }
 
 TileGrid::TileGrid(TileGridOptions options) : options_(options) {
