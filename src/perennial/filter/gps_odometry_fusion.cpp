@@ -24,6 +24,12 @@ bool usable_quality(Quality q, bool rtk_only) {
   return !rtk_only || q == Quality::kRtkFixed || q == Quality::kRtkFloat;
 }
 
+// The car pose whose antenna (at lever_arm_car in the car frame) is at `antenna`, heading `yaw`.
+Pose2 car_pose_at_antenna(const Vec2& antenna, double yaw, const Vec2& lever_arm_car) {
+  const Vec2 lever_world = Pose2{0.0, 0.0, yaw}.apply(lever_arm_car);
+  return {antenna.x - lever_world.x, antenna.y - lever_world.y, yaw};
+}
+
 // Fix pair initialization: the antenna's displacement between the two fixes, seen both in the local frame
 // (GPS) and in the odometry frame, gives the rotation between the frames; this stays right when the car
 // turns between the fixes or the antenna is off the car origin.
@@ -46,10 +52,7 @@ std::optional<InitialPose> initial_pose_from_fixes(const LocalFix& f0, const Loc
   if (std::hypot(d_odom.x, d_odom.y) < 0.5 * options.init_min_distance_m) return std::nullopt;
   const double rotation = std::atan2(d_world.y, d_world.x) - std::atan2(d_odom.y, d_odom.x);
   const double yaw = normalize_angle(o1->yaw + rotation);
-  const Pose2 heading_only{0.0, 0.0, yaw};
-  const Vec2 lever_world = heading_only.apply(options.lever_arm_car);
-  InitialPose init{{f1.antenna.x - lever_world.x, f1.antenna.y - lever_world.y, yaw},
-                   Eigen::Matrix3d::Zero()};
+  InitialPose init{car_pose_at_antenna(f1.antenna, yaw, options.lever_arm_car), Eigen::Matrix3d::Zero()};
   const double var0 = 0.5 * (f0.var_east + f0.var_north), var1 = 0.5 * (f1.var_east + f1.var_north);
   init.covariance(0, 0) = f1.var_east;
   init.covariance(1, 1) = f1.var_north;
@@ -196,18 +199,14 @@ GpsFusionResult fuse_gps_odometry(std::span<const sensor::WheelSpeeds> wheels,
         report.rejected.push_back(
             {f.stamp, r.innovation.norm(), std::sqrt(0.5 * (f.var_east + f.var_north))});
         if (++rejected_in_a_row < options.restart_after_rejections) continue;
-        // The fixes agree with each other and not with the prediction: restart on the last one, keeping
-        // the heading, whose uncertainty the position's error over the drift widens.
-        const Pose2 p = filter.pose();
-        const Pose2 heading_only{0.0, 0.0, p.yaw};
-        const Vec2 lever_world = heading_only.apply(lever);
+        // Rejected that many times in a row: the prediction, not the fixes, has gone wrong. Restart on the
+        // last fix, keeping the heading (its uncertainty at least the initial one).
         Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
         P(0, 0) = f.var_east;
         P(1, 1) = f.var_north;
         P(2, 2) = std::max(filter.pose_covariance()(2, 2), options.initial_covariance(2, 2));
-        filter.initialize(Pose2{f.antenna.x - lever_world.x, f.antenna.y - lever_world.y, p.yaw}, P);
+        filter.initialize(car_pose_at_antenna(f.antenna, filter.pose().yaw, lever), P);
         ++report.restarts;
-        rejected_in_a_row = 0;
       }
       rejected_in_a_row = 0;
       ++report.fixes_used;

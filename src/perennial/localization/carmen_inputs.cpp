@@ -125,20 +125,11 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
   o.matcher.min_sigma_xy_result_m = 0.02;
   o.matcher.min_sigma_yaw_result_rad = 0.005;
   if (o.matcher_kind == matching::MatcherKind::kLikelihoodField) {
-    // Sigma 0.05 m (the maps' cell), the same floors. Measured on the three logs (0.05 m maps, relations):
-    // sigma 0.10 m gives intel 0.46 m, aces 0.36 m (with yields after one refusal and no score
-    // condition), sigma 0.05 m 0.067 / 0.040 m.
-    o.likelihood.field.sigma_m = 0.05;
     o.likelihood.acceptance_score = 0.25;  // indoors the walls the map has hold most points
-    o.likelihood.min_sigma_xy_result_m = 0.02;
-    o.likelihood.min_sigma_yaw_result_rad = 0.005;
-    // Issue #16, with the static field and the local-first refinement below: the match's covariance from
-    // the fit (inverse Hessian times the residual variance, 180 beams worth 120 independent ones), floors
-    // that only guard against a singular fit, and a narrower basin. Relations error intel / aces / fr079:
-    // floors 0.02 m / 0.005 rad, sigma 0.05 m: 0.0243 / 0.0407 / 0.0382 m; floors 0.002 / 0.001: 0.0212 /
-    // 0.0400 / 0.0381; effective points 120: 0.0206 / 0.0401 / 0.0381; and sigma 0.04 m: 0.0195 / 0.0391 /
-    // 0.0369 (seeds 1-3 within 0.0001 m); sigma 0.035: 0.0192 / 0.0395 / 0.0366; 0.06: 0.0223 / 0.0407 /
-    // 0.0396 (docs/carmen.md).
+    // The match's covariance from the fit (inverse Hessian times the residual variance, 180 beams worth
+    // 120 independent ones), floors that only guard against a singular fit, and a field of sigma 0.04 m:
+    // intel / aces / fr079 0.0195 / 0.0391 / 0.0369 m, against 0.0243 / 0.0407 / 0.0382 m with sigma
+    // 0.05 m and floors of 0.02 m / 0.005 rad (docs/carmen.md has each step).
     o.likelihood.field.sigma_m = 0.04;
     o.likelihood.min_sigma_xy_result_m = 0.002;
     o.likelihood.min_sigma_yaw_result_rad = 0.001;

@@ -151,8 +151,7 @@ void Localizer::predict(const filter::OdometryIncrement& inc) {
       if (options_.integrity.enabled && integrity_.state() != IntegrityState::kLost) {
         const std::string reason = fmt::format("no wheel speeds for {:.1f} s", inc.longest_bridged_step_s);
         integrity_.declare_lost(reason);
-        ++counters_.lost;
-        lost_events_.push_back({last_match_stamp_, last_match_stamp_, reason, 0.0, false, 0});
+        became_lost(last_match_stamp_, reason);
       }
     }
   } else {
@@ -329,11 +328,7 @@ void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint
     const IntegrityAssessment a = integrity_.assess(e);
     suspicious = a.suspicious;
     if (a.state == IntegrityState::kMapOutOfDate) ++counters_.map_out_of_date;
-    if (!was_lost && a.state == IntegrityState::kLost) {
-      ++counters_.lost;
-      lost_events_.push_back({stamp, stamp, a.reason, 0.0, false, 0});
-      trusted_run_ = 0;
-    }
+    if (!was_lost && a.state == IntegrityState::kLost) became_lost(stamp, a.reason);
   }
   // After a lost event the map waits for a run of clean matches: a recovery can settle a few cells off.
   if (trusted_run_ < options_.update_resume_after_matches)
@@ -453,6 +448,12 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   rejection_run_ = 0;
   distance_since_update_ = 0.0;
   return true;
+}
+
+void Localizer::became_lost(double stamp, const std::string& reason) {
+  ++counters_.lost;
+  lost_events_.push_back({stamp, stamp, reason, 0.0, false, 0});
+  trusted_run_ = 0;  // the map waits for clean matches again
 }
 
 double Localizer::position_sigma_m() const {

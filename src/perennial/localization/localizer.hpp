@@ -117,6 +117,8 @@ class Localizer {
   /// The end of every scan, matched or not: the filter's pose and state into `out`, the cache's scan count.
   ScanOutcome finish_scan(ScanOutcome& out);
   /// One wide-search attempt of a lost localizer; true when it found the vehicle.
+  /// Counts a lost event starting at `stamp` (the integrity monitor already says lost).
+  void became_lost(double stamp, const std::string& reason);
   [[nodiscard]] double position_sigma_m() const;
   bool try_recovery(const OccupancyVector& v, const std::optional<PositionHint>& hint, double stamp);
   void track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out);
