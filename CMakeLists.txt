@@ -62,7 +62,15 @@ endif()
 # The library: one folder per stage of the data flow (core, sensor, map, matching, filter, mapping,
 # localization, simulation, evaluation). Files are collected per folder so each stage stays self-contained.
 file(GLOB_RECURSE PERENNIAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/perennial/*.cpp)
-add_library(perennial STATIC ${PERENNIAL_SOURCES})
+# The commit the library was built from (the report names it), regenerated at every build.
+set(PERENNIAL_GIT_REVISION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.cpp)
+add_custom_target(perennial_git_revision
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${PERENNIAL_GIT_REVISION_CPP}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_revision.cmake
+  BYPRODUCTS ${PERENNIAL_GIT_REVISION_CPP}
+  COMMENT "" VERBATIM)
+add_library(perennial STATIC ${PERENNIAL_SOURCES} ${PERENNIAL_GIT_REVISION_CPP})
+add_dependencies(perennial perennial_git_revision)
 add_library(perennial::perennial ALIAS perennial)
 target_include_directories(perennial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(perennial

@@ -11,6 +11,7 @@ namespace {
 
 void run(experiment::ExperimentOptions& o, const std::string& world) {
   if (!world.empty()) o.world = world;
+  o.command_line = command_line();
   o.log = [](const std::string& line) { std::cerr << line << std::endl; };
   const experiment::ExperimentResult r = experiment::run_experiment(o);
   fmt::print("\n{:>4} {:>4} {:>6} {:>8} {:>8} {:>8} {:>8} {:>8} {:>9}\n", "case", "day", "occ", "lat_mean",

@@ -33,6 +33,12 @@ inline CLI::Validator non_negative_integer() {
       "UINT", "non-negative integer");
 }
 
+/// The command line as typed (arguments shell-quoted where needed), set by main; the report shows it.
+inline std::string& command_line() {
+  static std::string line;
+  return line;
+}
+
 /// Set by a command callback to the process exit code it wants (0 by default).
 inline int& exit_code() {
   static int code = 0;

@@ -1,4 +1,5 @@
 // perennial: long-term map-based LiDAR localization in changing environments.
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -10,9 +11,24 @@
 
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
+#include "perennial/core/version.hpp"
 #include "perennial/map/map_lock.hpp"
 
 namespace {
+
+/// argv joined as a shell would take it back: arguments with spaces or quotes in single quotes.
+std::string quoted_command_line(int argc, char** argv) {
+  std::string line = "perennial";
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                                         "0123456789-_=.,/:+@%") == std::string::npos;
+    std::string q;
+    for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    line += " " + (plain ? a : "'" + q + "'");
+  }
+  return line;
+}
 
 std::size_t edit_distance(const std::string& a, const std::string& b) {
   std::vector<std::size_t> row(b.size() + 1);
@@ -47,7 +63,9 @@ std::string nearest_command(const CLI::App& app, const std::string& word) {
 // unknown command, a bad or invalid option); 75 the map is locked by another writer; 1 anything else.
 int main(int argc, char** argv) {
   CLI::App app{"perennial: long-term map-based LiDAR localization in changing environments"};
-  app.set_version_flag("--version", std::string(PERENNIAL_VERSION));
+  app.set_version_flag("--version", fmt::format("perennial {} (commit {})", perennial::version(),
+                                                perennial::git_revision()));
+  perennial::cli::command_line() = quoted_command_line(argc, argv);
   app.require_subcommand(1);
   app.add_flag_callback(
       "-v,--verbose", [] { spdlog::set_level(spdlog::level::debug); }, "Log debug messages");

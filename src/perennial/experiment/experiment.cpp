@@ -103,6 +103,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   // 1. The days: simulated, or reused when the campaign on disk is the same.
   const simulation::World world =
       o.world ? simulation::read_world_yaml(*o.world) : simulation::default_world();
+  result.world_name = world.name;
+  result.world_spaces = world.spaces.size();
+  result.world_structures = world.structures.size();
   const fs::path sim_dir = o.out / "sim";
   auto t = Clock::now();
   std::vector<double> occupancy;
@@ -264,7 +267,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   t = Clock::now();
   result.summary_csv = o.out / "summary.csv";
   write_summary_csv(result.summary_csv, result.rows);
-  result.findings = compare_with_paper(result.rows);
+  result.findings = compare_with_paper(result.rows, o.localizer.divergence_m);
   result.stages.push_back({"total before the report", seconds_since(t_all)});
   result.report_html = write_report(o.out, o, result);
   result.stages.push_back({"report", seconds_since(t)});

@@ -38,6 +38,8 @@ struct ExperimentOptions {
   std::string map_poses = "chain";
   double mask_grow_m = 0.10;              ///< the hand-drawn mask is dilated by this (drawing and map errors)
   map::StationarityOptions stationarity;  ///< case 4: how the mask is learned
+  /// The command line that ran the experiment, shown in the report (may be empty).
+  std::string command_line;
   /// Progress lines for a terminal (may be empty).
   std::function<void(const std::string& line)> log;
   void validate() const;
@@ -68,6 +70,10 @@ struct ExperimentResult {
   std::filesystem::path summary_csv;
   std::filesystem::path report_html;
   std::vector<std::string> findings;  ///< the comparison with the paper, computed from the rows
+  /// The world the days were simulated in: its name, and what it holds (for the report).
+  std::string world_name;
+  std::size_t world_spaces = 0;
+  std::size_t world_structures = 0;
 };
 
 ExperimentResult run_experiment(const ExperimentOptions& options);
@@ -75,8 +81,9 @@ ExperimentResult run_experiment(const ExperimentOptions& options);
 /// summary.csv (the fixed first columns, then extras).
 void write_summary_csv(const std::filesystem::path& file, const std::vector<CaseDay>& rows);
 
-/// What reproduced and what did not, computed from the rows (never pre-written).
-std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows);
+/// What reproduced and what did not, computed from the rows (never pre-written); a verdict the days cannot
+/// support says so. `divergence_m` is the localizer's divergence line (LocalizerOptions::divergence_m).
+std::vector<std::string> compare_with_paper(const std::vector<CaseDay>& rows, double divergence_m);
 
 /// report/index.html with its figures (plotted by share/perennial/plot_experiment.py with matplotlib).
 std::filesystem::path write_report(const std::filesystem::path& out_dir, const ExperimentOptions& options,
