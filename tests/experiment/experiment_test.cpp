@@ -96,6 +96,26 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
   const std::string loaded =
       "data-images-loaded=\"" + std::to_string(images) + "/" + std::to_string(images) + "\"";
   EXPECT_NE(dom.find(loaded), std::string::npos) << "expected " << loaded << " in the rendered page";
+  // It leads with the per-case summary table and the figure of the standard deviations (with the day's
+  // occupancy), then what the days support; it ends by naming what ran.
+  const std::size_t summary = dom.find("<h2>Summary</h2>"), table = dom.find("<table class=\"summary\">"),
+                    figure = dom.find("std_comparison.png"), verdicts = dom.find("What the days support"),
+                    ran = dom.find("<h2>What ran</h2>");
+  ASSERT_NE(summary, std::string::npos) << dom.substr(0, 2000);
+  EXPECT_EQ(dom.find("<h2>"), summary) << "the summary is the first section";
+  EXPECT_LT(summary, table);
+  EXPECT_LT(table, figure);
+  EXPECT_LT(figure, verdicts);
+  EXPECT_LT(verdicts, ran);
+  EXPECT_NE(dom.find("occupancy of the parking spaces"), std::string::npos);
+  EXPECT_NE(dom.find("occupancy [%]"), std::string::npos);
+  EXPECT_NE(dom.find("experiment --days 2 --route-length 100 --out"), std::string::npos) << "the command line";
+  EXPECT_NE(dom.find("perennial default campus parking lot (built in)"), std::string::npos) << "the world";
+  EXPECT_NE(dom.find("commit "), std::string::npos);
+  EXPECT_NE(dom.find("hardware threads"), std::string::npos) << "the machine";
+  // Two days support no verdict on a trend.
+  EXPECT_NE(dom.find("Cannot tell: a trend needs at least 5 tracked days, this run has 2"), std::string::npos);
+  EXPECT_EQ(dom.find("Goal met"), std::string::npos);
 }
 
 }  // namespace
