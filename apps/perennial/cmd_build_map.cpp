@@ -10,6 +10,7 @@
 #include "perennial/evaluation/tum.hpp"
 #include "perennial/mapping/build_map.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
+#include "progress.hpp"
 #include "recording_options.hpp"
 
 namespace {
@@ -112,12 +113,18 @@ void run_build_map(BuildMapArgs a) {
   if (!a.poses.empty()) a.options.poses = a.poses;
   if (a.out.empty() && a.trajectory_out.empty())
     throw perennial::OptionsError("give --out MAP (the map folder) and/or --trajectory-out FILE");
+  fmt::print(stderr, "build-map: {} -> {}\n", a.dataset,
+             a.out.empty() ? std::string("no map (--trajectory-out only)")
+                           : fmt::format("map {} (one new generation)", a.out));
+  perennial::cli::Progress progress(fmt::format("build-map {}", a.dataset));
+  a.options.progress = [&](double f) { progress.update(f); };
   const mp::BuildMapReport r =
       carmen     ? mp::build_map_from_carmen(input, a.out, a.options)
       : messages ? mp::build_map_from_recording(
                        perennial::sensor::recording::open_drive_recording(input, a.recording.resolved()),
                        a.out, a.options)
                  : mp::build_map_from_day(input, a.out, a.options);
+  progress.done();
   print_report(r, carmen);
   if (!a.trajectory_out.empty()) {
     std::vector<perennial::filter::TimedPose> poses = r.poses;

@@ -26,7 +26,8 @@ struct LocalizeArgs {
   std::string initial_pose;
   std::string reference;
   std::string spacing;
-  std::string matcher;  ///< empty: index for day folders, likelihood for CARMEN logs
+  std::string matcher;           ///< empty: index for day folders, likelihood for CARMEN logs
+  std::int64_t generation = -1;  ///< --generation: the map generation to localize on (-1: HEAD)
   localization::DriveOptions options;
   RecordingArgs recording;
   CLI::App* cmd = nullptr;
@@ -62,6 +63,9 @@ void print_summary(const localization::DriveSummary& s, bool with_truth) {
   for (const auto& w : s.warnings) fmt::print("warning: {}\n", w);
   if (s.counters.odometry_gaps > 0)
     fmt::print("warning: {} wheel-speed gap(s) declared the vehicle lost\n", s.counters.odometry_gaps);
+  if (s.map_generation_committed >= 0)
+    fmt::print("map: generation {} committed (based on generation {})\n", s.map_generation_committed,
+               s.map_generation_read);
   if (s.counters.updates_withheld > 0)
     fmt::print(
         "{} map update(s) withheld: the pose was not trusted (after a lost event, or its sigma too large)\n",
@@ -196,11 +200,28 @@ void refuse_other_matcher_options(const LocalizeArgs& a) {
       refuse(o, "likelihood (--matcher likelihood)");
 }
 
+/// Says, before any work, which map the drive reads and what it will do to it (the map is updated in
+/// place: a new generation, which map rollback undoes).
+void announce(const LocalizeArgs& a) {
+  const std::string which =
+      a.generation >= 0 ? fmt::format("generation {}", a.generation) : std::string("its current generation");
+  if (a.options.localizer.update == localization::UpdateMode::kNone)
+    fmt::print(stderr, "localize: {} on map {} ({}), read only (--update none)\n", a.dataset, a.map_dir,
+               which);
+  else
+    fmt::print(stderr,
+               "localize: {} on map {} ({}); the map is updated in place (--update {}): one new generation, "
+               "undone by `perennial map rollback {}`\n",
+               a.dataset, a.map_dir, which, a.update, a.map_dir);
+}
+
 void run(LocalizeArgs& a) {
   if (a.cmd->count("--wait") > 0 && a.update == "none" && a.cmd->count("--update") > 0)
     throw OptionsError(
         "--wait: a run with --update none never writes the map, so it never waits for a writer");
   a.options.localizer.update = localization::parse_update_mode(a.update);
+  if (a.generation >= 0) a.options.map_generation = a.generation;
+  announce(a);
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
   // Eq. 1 (the paper's) on day folders and bags, the likelihood field on CARMEN logs (README), unless
   // --matcher.
@@ -233,7 +254,9 @@ const RegisterCommand kRegisterLocalize([](CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "localize", "Map-matching localization of one drive with a Kalman filter (paper section V)");
   args->cmd = cmd;
-  cmd->add_option("--map", args->map_dir, "Map folder (updated in place unless --update none)")->required();
+  cmd->add_option("--map", args->map_dir,
+                  "Map folder (updated in place unless --update none: one new generation per drive)")
+      ->required();
   cmd->add_option("--dataset", args->dataset,
                   "Day folder (dataset.yaml + recordings), ROS 1 bag (.bag), ROS 2 bag (.db3, .mcap, folder "
                   "with metadata.yaml) or CARMEN log (.clf[.bz2|.gz])")
@@ -286,6 +309,11 @@ const RegisterCommand kRegisterLocalize([](CLI::App& app) {
   cmd->add_option("--seed", o.seed, "Seed of the random poses")
       ->check(perennial::cli::non_negative_integer())
       ->capture_default_str();
+  cmd->add_option("--generation", args->generation,
+                  "Localize on this generation of the map (perennial map log) instead of the current one; "
+                  "with an update, the drive's new generation is based on it: a drive run again on the map "
+                  "it had")
+      ->check(perennial::cli::non_negative_integer());
   cmd->add_flag(
       "--wait", o.cache.wait_for_lock,
       "Another process is updating the map: wait for it (default: fail at once); only with --update");

@@ -21,8 +21,9 @@ std::string quoted_command_line(int argc, char** argv) {
   std::string line = "perennial";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    const bool plain = !a.empty() && a.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                                         "0123456789-_=.,/:+@%") == std::string::npos;
+    const bool plain = !a.empty() && a.find_first_not_of(
+                                         "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                         "0123456789-_=.,/:+@%") == std::string::npos;
     std::string q;
     for (char c : a) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
     line += " " + (plain ? a : "'" + q + "'");
@@ -63,12 +64,13 @@ std::string nearest_command(const CLI::App& app, const std::string& word) {
 // unknown command, a bad or invalid option); 75 the map is locked by another writer; 1 anything else.
 int main(int argc, char** argv) {
   CLI::App app{"perennial: long-term map-based LiDAR localization in changing environments"};
-  app.set_version_flag("--version", fmt::format("perennial {} (commit {})", perennial::version(),
-                                                perennial::git_revision()));
+  app.set_version_flag(
+      "--version", fmt::format("perennial {} (commit {})", perennial::version(), perennial::git_revision()));
   perennial::cli::command_line() = quoted_command_line(argc, argv);
   app.require_subcommand(1);
   app.add_flag_callback(
-      "-v,--verbose", [] { spdlog::set_level(spdlog::level::debug); }, "Log debug messages");
+      "-v,--verbose", [] { spdlog::set_level(spdlog::level::debug); },
+      "Log debug messages: tiles paged in and out, generations committed, lost and recovered");
   for (auto& install : perennial::cli::command_installers()) install(app);
   if (argc >= 2 && argv[1][0] != '-') {
     const std::string word = argv[1];

@@ -109,12 +109,14 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
   EXPECT_LT(verdicts, ran);
   EXPECT_NE(dom.find("occupancy of the parking spaces"), std::string::npos);
   EXPECT_NE(dom.find("occupancy [%]"), std::string::npos);
-  EXPECT_NE(dom.find("experiment --days 2 --route-length 100 --out"), std::string::npos) << "the command line";
+  EXPECT_NE(dom.find("experiment --days 2 --route-length 100 --out"), std::string::npos)
+      << "the command line";
   EXPECT_NE(dom.find("perennial default campus parking lot (built in)"), std::string::npos) << "the world";
   EXPECT_NE(dom.find("commit "), std::string::npos);
   EXPECT_NE(dom.find("hardware threads"), std::string::npos) << "the machine";
   // Two days support no verdict on a trend.
-  EXPECT_NE(dom.find("Cannot tell: a trend needs at least 5 tracked days, this run has 2"), std::string::npos);
+  EXPECT_NE(dom.find("Cannot tell: a trend needs at least 5 tracked days, this run has 2"),
+            std::string::npos);
   EXPECT_EQ(dom.find("Goal met"), std::string::npos);
 }
 

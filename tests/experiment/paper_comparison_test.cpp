@@ -94,7 +94,8 @@ TEST(PaperComparison, TwentyThreeDaysTellGrowthFromFlat) {
 }
 
 TEST(PaperComparison, CaseOneNamesFullDaysAndNearDivergence) {
-  std::vector<CaseDay> rows = {day(1, 1, 4, 4, 0.9, 1.4), day(1, 2, 4, 4, 0.5, 0.95), day(1, 3, 4, 4, 0.9, 0.3)};
+  std::vector<CaseDay> rows = {day(1, 1, 4, 4, 0.9, 1.4), day(1, 2, 4, 4, 0.5, 0.95),
+                               day(1, 3, 4, 4, 0.9, 0.3)};
   const std::string f = finding(compare_with_paper(rows, 1.0), "Case 1");
   EXPECT_TRUE(has(f, "diverged on full days [1] of the full days [1, 3]")) << f;
   EXPECT_TRUE(has(f, "over half the 1.0 m divergence line on days [2] (worst 0.95 m)")) << f;

@@ -233,6 +233,34 @@ TEST(MapGenerations, RollbackMakesANewHeadWithAnOlderGenerationsTiles) {
   EXPECT_EQ(snapshot(dir.path, 2), (std::vector<int>{55, -1}));
 }
 
+TEST(MapGenerations, ADriveRunAgainOnAnOlderGenerationIsBasedOnIt) {
+  testing::TempDir dir("update_from");
+  TileStore store = TileStore::create(dir.path, small_map());
+  drive(store, 2, 20);  // 1
+  drive(store, 1, 40);  // 2: tile (0,0) only
+  // Generation 1 again, as if drive 2 had not happened: a new generation 3 with parent 1.
+  TileStore again = TileStore::open_to_update_from(dir.path, 1);
+  EXPECT_TRUE(again.reads_older_generation());
+  EXPECT_EQ(again.load({0, 0})->occupancy[0], 20);
+  {
+    TileCache cache(again, {});
+    cache.set_commit_info({"day2 again", "all"});
+    Tile& t = cache.require({1, 0});
+    std::fill(t.occupancy.begin(), t.occupancy.end(), std::uint8_t{60});
+    cache.mark_dirty({1, 0});
+    cache.flush();
+    EXPECT_EQ(cache.generation(), 3);
+  }
+  EXPECT_EQ(snapshot(dir.path, 2), (std::vector<int>{20, 60}));  // drive 2's (0,0) is not in it
+  EXPECT_EQ(list_generations(dir.path).back().parent, 1);
+  EXPECT_EQ(snapshot(dir.path, 2), (std::vector<int>{20, 60}));
+  EXPECT_EQ(TileStore::open(dir.path, 2).load({0, 0})->occupancy[0], 40);  // generation 2 is kept
+  // A generation that does not exist (above HEAD, or negative) is refused.
+  EXPECT_THROW(TileStore::open(dir.path, 4), InputError);
+  EXPECT_THROW(TileStore::open_to_update_from(dir.path, 7), InputError);
+  EXPECT_THROW(TileStore::open(dir.path, -1), InputError);
+}
+
 TEST(MapGenerations, PruneKeepsEveryFileAKeptGenerationUses) {
   testing::TempDir dir("prune");
   TileStore store = TileStore::create(dir.path, small_map());

@@ -119,8 +119,9 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     so.threads = o.threads;
     so.max_route_length_m = o.route_length_m;
     so.on_day_done = [&](const simulation::DayReport& r, int done, int total) {
-      log(fmt::format("simulated {} ({}/{}): {} parked, {:.0f} % full, {:.0f} m", r.folder, done, total,
-                      r.parked, 100.0 * r.occupancy, r.distance_m));
+      const double s = seconds_since(t);
+      log(fmt::format("simulated {} ({}/{}): {} parked, {:.0f} % full, {:.0f} m  [~{:.0f} s left]", r.folder,
+                      done, total, r.parked, 100.0 * r.occupancy, r.distance_m, s / done * (total - done)));
     };
     for (const auto& r : simulation::simulate_campaign(world, so, sim_dir)) occupancy.push_back(r.occupancy);
   }
@@ -144,6 +145,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     build.poses = maps / "day1_true_poses.tum";
     evaluation::write_tum_file(*build.poses, poses);
   }
+  log(fmt::format("building the day-1 map from {} ({} poses)...", day_dir(1).string(), o.map_poses));
   const mapping::BuildMapReport built = mapping::build_map_from_day(day_dir(1), base, build);
   log(fmt::format("built the day-1 map ({} poses): {} tiles in {:.1f} s{}", o.map_poses, built.tiles,
                   built.seconds,
@@ -199,6 +201,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   std::map<int, std::vector<CaseDay>> per_case;
   const auto load = [&](int d) { return localization::load_day_inputs(day_dir(d), o.localizer); };
   std::future<localization::DayInputs> next = std::async(std::launch::async, load, 1);
+  const auto t_days = Clock::now();  // the days' own pace, for an honest estimate of what is left
   for (int d = 1; d <= o.days; ++d) {
     auto td = Clock::now();
     const localization::DayInputs inputs = next.get();
@@ -252,8 +255,8 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
     for (const CaseDay& row : today)
       line += fmt::format("  case {} lat std {:5.1f} cm{}", row.case_id, 100.0 * row.summary.lateral.std,
                           row.summary.diverged ? " DIVERGED" : "");
-    const double elapsed = seconds_since(t_all);
-    line += fmt::format("  [{:.0f} s, ~{:.0f} s left]", elapsed, elapsed / d * (o.days - d) * 0.8);
+    const double days_s = seconds_since(t_days);
+    line += fmt::format("  [{:.0f} s, ~{:.0f} s left]", seconds_since(t_all), days_s / d * (o.days - d));
     log(line);
     for (CaseDay& row : today) per_case[row.case_id].push_back(std::move(row));
   }

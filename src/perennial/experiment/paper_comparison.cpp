@@ -107,8 +107,9 @@ std::string case1_finding(const std::vector<const CaseDay*>& rows, double diverg
   }
   std::string verdict;
   if (full_days.empty())
-    verdict = fmt::format("Cannot tell: this run has no full day (occupancy >= {:.0f} %; the fullest was {:.0f} %).",
-                          100.0 * kFullOccupancy, 100.0 * fullest);
+    verdict = fmt::format(
+        "Cannot tell: this run has no full day (occupancy >= {:.0f} %; the fullest was {:.0f} %).",
+        100.0 * kFullOccupancy, 100.0 * fullest);
   else if (!diverged_full.empty() && diverged_other.empty())
     verdict = fmt::format("Reproduced on {} of the {} full day(s).", diverged_full.size(), full_days.size());
   else if (!diverged_full.empty())
@@ -117,8 +118,9 @@ std::string case1_finding(const std::vector<const CaseDay*>& rows, double diverg
     verdict = fmt::format("Not reproduced on the {} full day(s) of this run.", full_days.size());
   std::string close;
   if (!near.empty())
-    close = fmt::format(" Not diverged but over half the {:.1f} m divergence line on days [{}] (worst {:.2f} m).",
-                        divergence_m, days_list(near), near_worst);
+    close =
+        fmt::format(" Not diverged but over half the {:.1f} m divergence line on days [{}] (worst {:.2f} m).",
+                    divergence_m, days_list(near), near_worst);
   return fmt::format(
       "Case 1 (no update). Paper: fails (diverges) on full days, comparable to case 3 on emptier days. "
       "Here: diverged on full days [{}] of the full days [{}]; diverged on other days [{}].{} {}",
@@ -134,12 +136,11 @@ std::string case2_finding(const std::vector<const CaseDay*>& rows) {
   constexpr double kPaperLat = 0.33, kPaperLon = 0.24;
   std::string verdict;
   if (lat.count < kMinTrendDays)
-    verdict = fmt::format("Cannot tell: a trend needs at least {} tracked days, this run has {}.", kMinTrendDays,
-                          lat.count);
+    verdict = fmt::format("Cannot tell: a trend needs at least {} tracked days, this run has {}.",
+                          kMinTrendDays, lat.count);
   else if (lat.slope - lat.slope_half_width_95 > 0.0 && lat.slope > kFlatSlopeCm)
     verdict = "The growth reproduced (at its own rate).";
-  else if (lat.slope + lat.slope_half_width_95 < kPaperLat &&
-           lon.slope + lon.slope_half_width_95 < kPaperLon)
+  else if (lat.slope + lat.slope_half_width_95 < kPaperLat && lon.slope + lon.slope_half_width_95 < kPaperLon)
     verdict = "Not reproduced: the std grows less than the paper's rates on both axes (95 % bounds).";
   else
     verdict = "Cannot tell: the interval holds both no growth and the paper's rate.";
@@ -159,20 +160,22 @@ std::string case3_finding(const std::vector<const CaseDay*>& rows) {
     diverged += r->summary.diverged;
     mean_std += 100.0 * r->summary.lateral.std / static_cast<double>(rows.size());
   }
-  const auto flat = [](const ev::Trend& t) { return std::abs(t.slope) + t.slope_half_width_95 <= kFlatSlopeCm; };
+  const auto flat = [](const ev::Trend& t) {
+    return std::abs(t.slope) + t.slope_half_width_95 <= kFlatSlopeCm;
+  };
   const auto grows = [](const ev::Trend& t) { return t.slope - t.slope_half_width_95 > kFlatSlopeCm; };
   std::string verdict;
   if (lat.count < kMinTrendDays)
-    verdict = fmt::format("Cannot tell: a trend needs at least {} tracked days, this run has {}.", kMinTrendDays,
-                          lat.count);
+    verdict = fmt::format("Cannot tell: a trend needs at least {} tracked days, this run has {}.",
+                          kMinTrendDays, lat.count);
   else if (grows(lat) || grows(lon))
     verdict = "Not flat: not reproduced.";
   else if (flat(lat) && flat(lon))
     verdict = diverged == 0 ? "Flat: reproduced (the level is this simulator's, not the paper's car)."
                             : "Flat (reproduced), but not free of divergence: see the diverged days.";
   else
-    verdict = fmt::format("Cannot tell: no growth found, but the interval reaches beyond +/-{:.1f} cm per day.",
-                          kFlatSlopeCm);
+    verdict = fmt::format(
+        "Cannot tell: no growth found, but the interval reaches beyond +/-{:.1f} cm per day.", kFlatSlopeCm);
   return fmt::format(
       "Case 3 (update with the fixed mask). Paper: stable, standard deviation flat at 5-6 cm. Here, over {} "
       "tracked days: lateral std {:.1f} -> {:.1f} cm (mean {:.1f} cm), trend {}; longitudinal {:.1f} -> "
@@ -185,9 +188,12 @@ std::string paired_text(const Paired& p, const char* b, const char* a) {
   const ev::MeanInterval lat = ev::mean_interval_95(p.d_lat), lon = ev::mean_interval_95(p.d_lon);
   const std::size_t n = p.d_lat.size();
   return fmt::format(
-      "over {} days both tracked: mean lateral std {:.2f} cm against {:.2f} cm (case {} minus case {}: {:+.2f} "
-      "+/- {:.2f} cm per day, 95 %), longitudinal {:.2f} against {:.2f} cm ({:+.2f} +/- {:.2f} cm); case {} as "
-      "low or lower on {} of those days lateral (sign test p = {:.3f}), {} longitudinal (p = {:.3f}); diverged "
+      "over {} days both tracked: mean lateral std {:.2f} cm against {:.2f} cm (case {} minus case {}: "
+      "{:+.2f} "
+      "+/- {:.2f} cm per day, 95 %), longitudinal {:.2f} against {:.2f} cm ({:+.2f} +/- {:.2f} cm); case {} "
+      "as "
+      "low or lower on {} of those days lateral (sign test p = {:.3f}), {} longitudinal (p = {:.3f}); "
+      "diverged "
       "days {} against {}.",
       n, p.mean_b_lat, p.mean_a_lat, b, a, lat.mean, lat.half_width_95, p.mean_b_lon, p.mean_a_lon, lon.mean,
       lon.half_width_95, b, p.lower_lat, ev::sign_test_p(p.lower_lat, n), p.lower_lon,
@@ -205,7 +211,8 @@ std::string case3_vs_2_finding(const std::vector<const CaseDay*>& c2, const std:
   const Paired p = pair_days(c2, c3);
   std::string verdict;
   if (p.d_lat.size() < ev::kSignTestMinDays)
-    verdict = fmt::format("Cannot tell: the sign test needs at least {} days both tracked.", ev::kSignTestMinDays);
+    verdict =
+        fmt::format("Cannot tell: the sign test needs at least {} days both tracked.", ev::kSignTestMinDays);
   else if (significantly(p, true, false) || significantly(p, false, false))
     verdict = significantly(p, true, true) || significantly(p, false, true)
                   ? "Mixed: lower on one axis, higher on the other."
@@ -231,8 +238,8 @@ std::string case4_finding(const std::vector<const CaseDay*>& c3, const std::vect
   if (p.diverged_b > p.diverged_a)
     verdict = "Goal not met: case 4 diverged on more days than case 3.";
   else if (p.d_lat.size() < ev::kSignTestMinDays)
-    verdict = fmt::format("Cannot tell: {} day(s) both tracked; the sign test needs at least {}.", p.d_lat.size(),
-                          ev::kSignTestMinDays);
+    verdict = fmt::format("Cannot tell: {} day(s) both tracked; the sign test needs at least {}.",
+                          p.d_lat.size(), ev::kSignTestMinDays);
   else if (significantly(p, true, true) || significantly(p, false, true))
     verdict = "Goal not met: case 4 is worse than case 3.";
   else if (lat.upper() <= kEquivalenceMarginCm && lon.upper() <= kEquivalenceMarginCm)
@@ -242,10 +249,12 @@ std::string case4_finding(const std::vector<const CaseDay*>& c3, const std::vect
         significantly(p, true, false) || significantly(p, false, false) ? ", and significantly lower" : "");
   else
     verdict = fmt::format(
-        "Cannot tell: no significant difference, but the 95 % interval reaches {:+.2f} cm, beyond the {:.1f} cm "
+        "Cannot tell: no significant difference, but the 95 % interval reaches {:+.2f} cm, beyond the {:.1f} "
+        "cm "
         "margin.",
         std::max(lat.upper(), lon.upper()), kEquivalenceMarginCm);
-  return "Case 4 (update with the mask learned from the drives, no hand-drawn input; the paper's future work). "
+  return "Case 4 (update with the mask learned from the drives, no hand-drawn input; the paper's future "
+         "work). "
          "Against case 3 " +
          paired_text(p, "4", "3") + mask + " " + verdict;
 }

@@ -93,7 +93,8 @@ std::string days_list(const std::vector<int>& d) {
 std::string summary_table(const std::map<int, std::vector<const CaseDay*>>& by_case, double divergence_m) {
   std::string h =
       "<table class=\"summary\"><tr><th>case</th><th>days</th><th>mean lateral std [cm]</th><th>mean "
-      "longitudinal std [cm]</th><th>worst error [m] (day)</th><th>diverged days</th><th>lost events</th></tr>\n";
+      "longitudinal std [cm]</th><th>worst error [m] (day)</th><th>diverged days</th><th>lost "
+      "events</th></tr>\n";
   for (const auto& [c, rows] : by_case) {
     double lat = 0, lon = 0, worst = 0;
     int worst_day = 0, tracked = 0;
@@ -115,8 +116,8 @@ std::string summary_table(const std::map<int, std::vector<const CaseDay*>>& by_c
     h += fmt::format(
         "<tr><td class=\"name\">{}</td><td>{}</td><td>{:.2f}</td><td>{:.2f}</td><td class=\"{}\">{:.3f} "
         "({})</td><td class=\"{}\">{}</td><td>{}</td></tr>\n",
-        escape(case_name(c)), rows.size(), lat / n, lon / n, worst > divergence_m ? "bad" : "", worst, worst_day,
-        diverged.empty() ? "" : "bad", days_list(diverged), lost);
+        escape(case_name(c)), rows.size(), lat / n, lon / n, worst > divergence_m ? "bad" : "", worst,
+        worst_day, diverged.empty() ? "" : "bad", days_list(diverged), lost);
   }
   h += fmt::format(
       "</table><p class=\"note\">Means over the days each case tracked (a diverged day, whose error ever "
@@ -152,13 +153,15 @@ std::string settings_table(const ExperimentOptions& options) {
     h += "<tr><th>" + k + "</th><td>" + escape(v) + "</td></tr>\n";
   };
   const auto& L = options.localizer;
-  row("day-1 map poses", options.map_poses == "truth" ? "the simulator's true poses"
-                                                      : "scan-to-scan chain relaxed onto RTK-GPS (section IV)");
+  row("day-1 map poses", options.map_poses == "truth"
+                             ? "the simulator's true poses"
+                             : "scan-to-scan chain relaxed onto RTK-GPS (section IV)");
   row("tiles, cells", "30 m, 0.10 m");
   row("height band", fmt::format("{:.2f} - {:.2f} m", L.occupancy.min_height_m, L.occupancy.max_height_m));
-  row("matching", fmt::format("every {:.1f} m or {:.1f} s; {} random poses; threshold {:.2f}; alpha (case 3) {:.1f}",
-                              L.match_every_m, L.match_every_s, L.matcher.num_poses, L.matcher.acceptance_threshold,
-                              L.alpha_masked));
+  row("matching",
+      fmt::format("every {:.1f} m or {:.1f} s; {} random poses; threshold {:.2f}; alpha (case 3) {:.1f}",
+                  L.match_every_m, L.match_every_s, L.matcher.num_poses, L.matcher.acceptance_threshold,
+                  L.alpha_masked));
   row("map update", fmt::format("every {:.1f} m, delta {}", L.update_every_m, L.map_update.delta));
   row("points per match", fmt::format("up to {} within {:.0f} m", L.max_points, L.max_point_range_m));
   row("divergence line", fmt::format("{:.1f} m", L.divergence_m));
@@ -166,11 +169,12 @@ std::string settings_table(const ExperimentOptions& options) {
       fmt::format("the world's fixed structures (GeoJSON), grown by {:.2f} m", options.mask_grow_m));
   const auto& S = options.stationarity;
   row("learned mask (case 4)",
-      fmt::format("fixed when observed (>= {} rays) on >= {} days, occupied (hits > {:.0f} % of the day's rays) "
-                  "on >= {:.0f} % of them and on the last; scans of accepted matches, every {:.1f} m, points "
-                  "within {:.0f} m",
-                  S.min_observations_per_day, S.min_days_observed, 100.0 * S.day_occupied_ratio,
-                  100.0 * S.min_occupied_day_share, S.every_m, S.max_range_m));
+      fmt::format(
+          "fixed when observed (>= {} rays) on >= {} days, occupied (hits > {:.0f} % of the day's rays) "
+          "on >= {:.0f} % of them and on the last; scans of accepted matches, every {:.1f} m, points "
+          "within {:.0f} m",
+          S.min_observations_per_day, S.min_days_observed, 100.0 * S.day_occupied_ratio,
+          100.0 * S.min_occupied_day_share, S.every_m, S.max_range_m));
   h += "</table>\n";
   return h;
 }
@@ -188,12 +192,12 @@ std::string per_day_table(const ExperimentResult& result) {
         "<tr><td>{}</td><td>{}</td><td>{:.0f}</td><td>{}</td><td>{}/{}</td><td>{:+.3f}</td><td>{:.3f}</td>"
         "<td>{:+.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td><td>{:.3f}</td><td>{:+.3f}</td><td>{:+.3f}</td>"
         "<td>{:.3f}</td><td class=\"{}\">{}</td><td>{}</td>{}</tr>\n",
-        r.case_id, r.day, 100.0 * r.occupancy, s.scans, s.counters.accepted, s.counters.matches, s.lateral.mean,
-        s.lateral.std, s.lateral.min, s.lateral.max, s.longitudinal.mean, s.longitudinal.std, s.longitudinal.min,
-        s.longitudinal.max, s.max_abs_error_m, s.diverged ? "bad" : "", s.diverged ? "yes" : "no",
-        s.lost_events.size(),
-        r.mask ? fmt::format("<td>{}</td><td>{:.3f}</td><td>{:.3f}</td>", r.mask->mask_cells, r.mask->precision(),
-                             r.mask->recall())
+        r.case_id, r.day, 100.0 * r.occupancy, s.scans, s.counters.accepted, s.counters.matches,
+        s.lateral.mean, s.lateral.std, s.lateral.min, s.lateral.max, s.longitudinal.mean, s.longitudinal.std,
+        s.longitudinal.min, s.longitudinal.max, s.max_abs_error_m, s.diverged ? "bad" : "",
+        s.diverged ? "yes" : "no", s.lost_events.size(),
+        r.mask ? fmt::format("<td>{}</td><td>{:.3f}</td><td>{:.3f}</td>", r.mask->mask_cells,
+                             r.mask->precision(), r.mask->recall())
                : std::string("<td></td><td></td><td></td>"));
   }
   h += "</table>\n";
@@ -230,8 +234,9 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
   const fs::path script = plot_script();
   if (!fs::exists(script))
     throw InputError(fmt::format("{}: the plotting script is missing", script.string()));
-  const std::string cmd = fmt::format("/usr/bin/python3 '{}' '{}' '{}' {}", script.string(),
-                                      result.summary_csv.string(), report.string(), options.localizer.divergence_m);
+  const std::string cmd =
+      fmt::format("/usr/bin/python3 '{}' '{}' '{}' {}", script.string(), result.summary_csv.string(),
+                  report.string(), options.localizer.divergence_m);
   if (std::system(cmd.c_str()) != 0)
     throw InputError(
         fmt::format("plotting failed ({}): is python3-matplotlib installed (scripts/install-deps.sh)?", cmd));
@@ -242,17 +247,21 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
   h +=
       "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>perennial experiment</title>\n"
       "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}"
-      "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+      "table{border-collapse:collapse;font-size:12px}td,th{border:1px solid #ccc;padding:2px "
+      "6px;text-align:right}"
       "th{background:#eee}table.summary{font-size:14px}td.name,table.settings td{text-align:left}"
       ".gallery{display:flex;flex-wrap:wrap;gap:6px}.gallery figure{margin:0;width:32%}"
       ".gallery img{width:100%;border:1px solid #ccc}.bad{color:crimson}.note{font-size:13px;color:#555}"
       "figure{margin:1em 0}figcaption{font-size:13px;color:#555}</style></head><body>\n";
   h += fmt::format(
       "<h1>Long-term localization in a changing parking lot: {} case(s) over {} days</h1>\n"
-      "<p class=\"note\">{}, seed {}, perennial {} (commit {}). Simulated campaign; the map built on day 1, each "
-      "case's map carried from day to day, as in the paper (section VI). Case 4 is not in the paper: the map is "
+      "<p class=\"note\">{}, seed {}, perennial {} (commit {}). Simulated campaign; the map built on day 1, "
+      "each "
+      "case's map carried from day to day, as in the paper (section VI). Case 4 is not in the paper: the map "
+      "is "
       "updated as in case 3, but the fixed mask is learned from the drives (empty on day 1, relearned after "
-      "each day from case 4's own poses). Errors are against the simulator's true pose, in the true car frame "
+      "each day from case 4's own poses). Errors are against the simulator's true pose, in the true car "
+      "frame "
       "(longitudinal along the heading, lateral to the left).</p>\n",
       by_case.size(), options.days, escape(result.world_name), options.seed, version(), git_revision());
   h += "<h2>Summary</h2>\n" + summary_table(by_case, options.localizer.divergence_m);
@@ -266,15 +275,19 @@ fs::path write_report(const fs::path& out_dir, const ExperimentOptions& options,
   for (const auto& [c, rows] : by_case)
     h += fmt::format(
         "<figure><img src=\"case{0}_errors.png\" alt=\"case {0} errors\"><figcaption>{1}: lateral and "
-        "longitudinal error per day (mean ± std, min/max), as the paper's figures 6-8, and the day's occupancy. "
+        "longitudinal error per day (mean ± std, min/max), as the paper's figures 6-8, and the day's "
+        "occupancy. "
         "Each figure states its error scale: they differ between cases.</figcaption></figure>\n",
         c, escape(case_name(c)));
   if (by_case.count(3) || by_case.count(4))
-    h += "<figure><img src=\"mask_quality.png\" alt=\"mask precision and recall\"><figcaption>The mask each "
-         "drive used, against the simulator's true fixed structures: precision (share of its cells on a fixed "
-         "structure) and recall (share of the observed outline cells of the fixed structures it holds). Case 3 "
-         "is drawn by hand (grown), case 4 learned.</figcaption></figure>\n";
-  h += "<h2>The maps over the days</h2><p class=\"note\">Occupied dark, free light, unknown grey, fixed mask red "
+    h +=
+        "<figure><img src=\"mask_quality.png\" alt=\"mask precision and recall\"><figcaption>The mask each "
+        "drive used, against the simulator's true fixed structures: precision (share of its cells on a fixed "
+        "structure) and recall (share of the observed outline cells of the fixed structures it holds). Case "
+        "3 "
+        "is drawn by hand (grown), case 4 learned.</figcaption></figure>\n";
+  h += "<h2>The maps over the days</h2><p class=\"note\">Occupied dark, free light, unknown grey, fixed mask "
+       "red "
        "(cases 3 and 4). Click an image for its full size.</p>\n";
   for (const auto& [c, rows] : by_case) h += gallery(c, rows, report);
   h += "<h2>Per day</h2>\n" + per_day_table(result);

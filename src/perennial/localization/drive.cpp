@@ -79,12 +79,16 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.scans_time_backwards = in.scans_time_backwards;
 
   // The map, paged through the cache; a read-only run never writes tiles.
-  map::TileStore store = map::TileStore::open(map_dir);
+  const bool updates = options.localizer.update != UpdateMode::kNone;
+  map::TileStore store = !options.map_generation ? map::TileStore::open(map_dir)
+                         : updates ? map::TileStore::open_to_update_from(map_dir, *options.map_generation)
+                                   : map::TileStore::open(map_dir, *options.map_generation);
   check_drive_belongs_to_map(in, store);
   map::TileCacheOptions cache_options = options.localizer.cache;
-  cache_options.write_back = options.localizer.update != UpdateMode::kNone;
+  cache_options.write_back = updates;
   map::TileCache cache(store, cache_options);
   cache.set_commit_info({in.name, to_string(options.localizer.update)});  // perennial map log
+  s.map_generation_read = cache.generation();  // a writer's cache is at HEAD, read under the lock
 
   std::optional<Localizer> localizer;
   double previous_stamp = 0.0;
@@ -163,6 +167,7 @@ DriveResult localize_day(const DayInputs& in, const std::filesystem::path& map_d
   s.lost_events = localizer->lost_events();
   const auto t_flush = Clock::now();
   cache.flush();  // atomic tile writes; a failure throws here with the file named
+  if (cache.generation() != s.map_generation_read) s.map_generation_committed = cache.generation();
   s.stage_seconds.push_back({"recordings, odometry, RTK filter", in.read_seconds});
   s.stage_seconds.push_back({"read pcap, occupancy vectors", in.decode_seconds});
   s.stage_seconds.push_back({"occupancy vectors on demand", on_demand_s});

@@ -2,6 +2,7 @@
 // One localization drive end to end: a day folder (pcap + CAN + IMU + GPS [+ true pose]) localized on a
 // map folder, the map updated as the options say and written back atomically at the end, and the error
 // of every scan against the truth (the simulator's true pose, or the odometry+RTK filter on real days).
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -25,6 +26,9 @@ struct DriveOptions {
   /// Give the localizer the RTK filter's position at each scan: integrity checks against it, and a lost
   /// localizer searches around it. The matching itself never uses GPS.
   bool gps_hints = true;
+  /// Localize on this generation of the map (map log) instead of HEAD; with an update, the drive's
+  /// generation is based on it (a drive run again on the map it had: docs/map-generations.md).
+  std::optional<std::int64_t> map_generation;
 };
 
 /// One row per scan, as errors.csv holds it.
@@ -60,9 +64,11 @@ struct DriveSummary {
   /// The same in CPU time of the process (what one core spends, whatever else the machine runs): the
   /// inputs' reading and decoding plus the drive.
   double cpu_time_s = 0.0;
-  double real_time_factor_cpu = 0.0;   ///< drive duration / cpu_time_s
-  std::size_t sub_maps_assembled = 0;  ///< sub-maps built for the matches (fewer when reused)
-  double ground_truth_rms_m = -1.0;    ///< RTK filter vs simulator truth (simulated days), -1 if unknown
+  double real_time_factor_cpu = 0.0;           ///< drive duration / cpu_time_s
+  std::size_t sub_maps_assembled = 0;          ///< sub-maps built for the matches (fewer when reused)
+  std::int64_t map_generation_read = 0;        ///< the generation of the map the drive localized on
+  std::int64_t map_generation_committed = -1;  ///< the generation its update committed (-1: none)
+  double ground_truth_rms_m = -1.0;  ///< RTK filter vs simulator truth (simulated days), -1 if unknown
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::size_t scans_time_backwards = 0;

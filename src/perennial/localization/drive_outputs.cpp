@@ -68,6 +68,9 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   out << YAML::Key << "map_updates" << YAML::Value << s.counters.map_updates;
   out << YAML::Key << "map_cells_changed" << YAML::Value << s.counters.cells_changed;
   out << YAML::Key << "map_updates_withheld" << YAML::Value << s.counters.updates_withheld;
+  out << YAML::Key << "map_generation_read" << YAML::Value << s.map_generation_read;
+  if (s.map_generation_committed >= 0)
+    out << YAML::Key << "map_generation_committed" << YAML::Value << s.map_generation_committed;
   out << YAML::Key << "odometry_gaps" << YAML::Value << s.counters.odometry_gaps;
   out << YAML::Key << "matches_map_out_of_date" << YAML::Value << s.counters.map_out_of_date;
   out << YAML::Key << "lost" << YAML::Value << s.counters.lost;

@@ -1,6 +1,7 @@
 #include "perennial/localization/localizer.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <chrono>
@@ -443,6 +444,8 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
   remember_for_overlap(v, res.best.pose, stamp);
   event.end_stamp = stamp;
   event.recovered = true;
+  spdlog::debug("t={:.3f}: recovered at ({:.2f}, {:.2f}) after {:.1f} s lost", stamp, res.best.pose.x,
+                res.best.pose.y, stamp - event.start_stamp);
   ++counters_.recoveries;
   gated_run_ = 0;
   rejection_run_ = 0;
@@ -453,6 +456,7 @@ bool Localizer::try_recovery(const OccupancyVector& v, const std::optional<Posit
 void Localizer::became_lost(double stamp, const std::string& reason) {
   ++counters_.lost;
   lost_events_.push_back({stamp, stamp, reason, 0.0, false, 0});
+  spdlog::debug("t={:.3f}: lost ({})", stamp, reason);
   trusted_run_ = 0;  // the map waits for clean matches again
 }
 

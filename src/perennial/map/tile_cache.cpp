@@ -55,9 +55,11 @@ Tile& TileCache::require(TileKey key) {
   std::optional<Tile> loaded = store_.load(key);  // throws on a corrupt tile: never replaced by a blank one
   if (loaded) {
     ++stats_.loads;
+    spdlog::debug("tile ({}, {}) paged in from {}", key.x, key.y, store_.occupancy_path(key).string());
   } else {
     ++stats_.absent;
     loaded = Tile::unknown(key, store_.grid().cells_per_side());
+    spdlog::debug("tile ({}, {}) not in the map: starts unknown", key.x, key.y);
   }
   auto [pos, inserted] = entries_.emplace(key, Entry{std::move(*loaded), scan_, false});
   (void)inserted;
@@ -88,6 +90,7 @@ void TileCache::evict(std::unordered_map<TileKey, Entry, TileKeyHash>::iterator 
   if (it->second.dirty && options_.write_back) {
     store_.stage_occupancy(it->second.tile);  // throws before erasing: a tile that cannot be written is kept
     ++stats_.write_backs;
+    spdlog::debug("tile ({}, {}) paged out, staged for the next generation", it->first.x, it->first.y);
   }
   entries_.erase(it);
   ++stats_.evictions;

@@ -52,12 +52,24 @@ TileStore TileStore::open(const fs::path& dir) {
 
 TileStore TileStore::open(const fs::path& dir, std::int64_t generation) {
   TileStore store = open(dir);
+  if (generation < 0 || generation > store.generation_)
+    throw InputError(fmt::format("{}: no generation {} (HEAD is generation {})", dir.string(), generation,
+                                 store.generation_));
   if (generation != store.generation_) {
     Generation g = read_generation(dir, generation);
     store.generation_ = generation;
     store.versioned_ = true;  // generation 0 of a map with generations: its table, frozen
     store.table_ = std::move(g.tiles);
     store.read_only_ = true;
+  }
+  return store;
+}
+
+TileStore TileStore::open_to_update_from(const fs::path& dir, std::int64_t generation) {
+  TileStore store = open(dir, generation);
+  if (store.read_only_) {
+    store.read_only_ = false;
+    store.based_on_older_ = true;
   }
   return store;
 }
@@ -198,7 +210,10 @@ void TileStore::begin_update(const TileStoreOptions& options) {
   if (update_depth_ == 0) {
     lock_ = MapLock::acquire(dir_, options.wait_for_lock);
     try {
-      refresh_head();  // under the lock: nobody commits until we are done
+      if (based_on_older_)  // the generation read stays; the update is numbered after the current HEAD
+        head_ = read_head(dir_).value_or(0);
+      else
+        refresh_head();  // under the lock: nobody commits until we are done
     } catch (...) {
       lock_.reset();
       throw;
@@ -219,8 +234,7 @@ void TileStore::abandon() { staged_.clear(); }
 
 void TileStore::stage_occupancy(const Tile& tile) {
   if (!updating()) throw std::logic_error("tile store: stage_occupancy outside begin_update/end_update");
-  const std::int64_t next = generation_ + 1;
-  const std::string file = generation_tile_name(tile.key, next);
+  const std::string file = generation_tile_name(tile.key, next_generation());
   // Cells changed against the committed generation (the update's own earlier version does not count).
   std::uint64_t changed = 0;
   const std::optional<Tile> base = load_committed(tile.key);
@@ -235,7 +249,7 @@ std::int64_t TileStore::commit(const CommitInfo& info) {
   if (staged_.empty()) return generation_;
   Generation g;
   g.tiles = versioned_ ? table_ : scan_plain_tiles(dir_);
-  g.info.generation = generation_ + 1;
+  g.info.generation = next_generation();
   g.info.parent = generation_;
   g.info.date = utc_now_iso8601();
   g.info.drive = info.drive;
@@ -248,7 +262,10 @@ std::int64_t TileStore::commit(const CommitInfo& info) {
   g.info.tiles = g.tiles.size();
   write_generation_manifest(dir_, g);   // durable before HEAD names it
   write_head(dir_, g.info.generation);  // the commit point
+  spdlog::debug("{}: committed generation {} (parent {}): {} tiles written, {} cells changed", dir_.string(),
+                g.info.generation, g.info.parent, g.info.tiles_written, g.info.cells_changed);
   generation_ = g.info.generation;
+  based_on_older_ = false;  // now the store reads HEAD, as any other
   versioned_ = true;
   table_ = std::move(g.tiles);
   staged_.clear();

@@ -44,6 +44,10 @@ class TileStore {
   /// Opens generation N of the map, read-only (perennial map checkout); throws InputError if it does not
   /// exist or was pruned.
   static TileStore open(const std::filesystem::path& dir, std::int64_t generation);
+  /// Opens generation N of the map to update it: a drive run again on the map it had. The store reads N;
+  /// its update commits HEAD + 1 with parent N (N's tiles and the update's), the generations between
+  /// left as they are. N == HEAD is open(dir). Throws InputError if N does not exist or was pruned.
+  static TileStore open_to_update_from(const std::filesystem::path& dir, std::int64_t generation);
 
   [[nodiscard]] const std::filesystem::path& directory() const { return dir_; }
   [[nodiscard]] const MapMetadata& metadata() const { return metadata_; }
@@ -69,6 +73,8 @@ class TileStore {
 
   /// The generation this store reads (0: a map without generations).
   [[nodiscard]] std::int64_t generation() const { return generation_; }
+  /// Whether it reads an older generation than HEAD (open with a generation, open_to_update_from).
+  [[nodiscard]] bool reads_older_generation() const { return read_only_ || based_on_older_; }
 
   // ---- Updates: one generation, all of its tiles or none.
   /// Takes the writer lock (MapLockedError when another process holds it, unless wait_for_lock) and moves
@@ -91,6 +97,8 @@ class TileStore {
  private:
   TileStore(std::filesystem::path dir, MapMetadata metadata);
   void refresh_head();
+  /// The number the update being made will commit.
+  [[nodiscard]] std::int64_t next_generation() const { return (based_on_older_ ? head_ : generation_) + 1; }
   [[nodiscard]] std::optional<Tile> load_committed(TileKey key) const;
   [[nodiscard]] std::optional<Tile> load_files(TileKey key, const std::filesystem::path& occ) const;
   void write_occupancy_file(const std::filesystem::path& path, const Tile& tile) const;
@@ -106,7 +114,11 @@ class TileStore {
   std::int64_t generation_ = 0;
   bool versioned_ = false;  ///< false: generation 0, plain files read as they are on disk
   bool read_only_ = false;  ///< opened at an older generation
-  TileTable table_;         ///< versioned_: the generation's tile -> file table
+  /// open_to_update_from: reads an older generation; the update is numbered after head_, read under the
+  /// lock in begin_update.
+  bool based_on_older_ = false;
+  std::int64_t head_ = 0;
+  TileTable table_;  ///< versioned_: the generation's tile -> file table
   int update_depth_ = 0;
   std::shared_ptr<MapLock> lock_;
   std::map<TileKey, Staged> staged_;

@@ -227,6 +227,9 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
         }
         builder.add(in);
         enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
+        if (options.progress && report.revolutions % 10 == 0)
+          options.progress(std::clamp((t - odometry.start_time()) / (odometry.end_time() - odometry.start_time()),
+                                      0.0, 1.0));
       },
       nullptr);
   builder.finish();
@@ -288,6 +291,8 @@ BuildMapReport build_map_from_carmen(const CarmenLog& log, const std::filesystem
   for (std::size_t i = 0; i < log.scans.size(); ++i) {
     const CarmenScan& s = log.scans[i];
     ++report.revolutions;
+    if (options.progress && i % 50 == 0)
+      options.progress(static_cast<double>(i) / static_cast<double>(log.scans.size()));
     ScanInput in;
     in.scan = s.scan;
     in.scan.stamp = motion.clock[i];

@@ -2,6 +2,7 @@
 // The build-map pipelines (file I/O around MapBuilder): a day folder of the campaign (VLP-16 pcap, wheel
 // speeds, IMU, GPS) or a CARMEN 2D laser log, into a geo-referenced map folder (TileStore).
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -31,6 +32,8 @@ struct BuildMapOptions {
   /// Scale the odometry's distances by the speed scale the odometry+RTK filter estimated (day folders).
   bool use_filter_speed_scale = true;
   std::size_t max_scans = 0;  ///< stop after this many scans (0 = all)
+  /// Called now and then with the share of the drive done, 0..1 (may be empty).
+  std::function<void(double done_fraction)> progress;
   CarmenReadOptions carmen;   ///< for .clf logs
   /// For .clf logs, the odometry prior of the point-to-line refinement (ScanToScanOptions::icp_prior_*):
   /// those robots' wheel odometry drifts in heading; with the day-folder prior (sigma 1 mrad, made for a
