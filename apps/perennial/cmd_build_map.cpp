@@ -146,7 +146,7 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
                   "Day folder (dataset.yaml), ROS 1 bag (.bag), ROS 2 bag (.db3, .mcap, folder with "
                   "metadata.yaml) or CARMEN log (.clf, .clf.gz, .clf.bz2)")
       ->required();
-  cmd->add_option("--out", args->out, "Map folder to create (map.yaml, tiles/)");
+  cmd->add_option("--out,--map", args->out, "Map folder to create or add to (map.yaml, tiles/)");
   cmd->add_option("--poses", args->poses, "Build from these poses (TUM or `t x y theta`), without matching");
   cmd->add_option("--trajectory-out", args->trajectory_out, "Write the pose of every scan used (TUM)");
   cmd->add_option("--resolution", args->resolution, "Cell size [m] (default 0.10; 0.05 for CARMEN logs)");

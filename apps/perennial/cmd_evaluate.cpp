@@ -108,7 +108,7 @@ const perennial::cli::RegisterCommand kRegisterEvaluate([](CLI::App& app) {
       ->capture_default_str();
   rel->callback([args] { run_relations(*args); });
   CLI::App* m = cmd->add_subcommand("map", "A built map against a simulated campaign's true footprints");
-  m->add_option("MAP", args->map, "Map folder")->required();
+  m->add_option("MAP,--map", args->map, "Map folder")->required();
   m->add_option("--campaign", args->campaign, "Campaign folder of `perennial simulate` (manifest.yaml)")
       ->required();
   m->add_option("--day", args->day, "Day whose parked vehicles count as expected")->capture_default_str();

@@ -122,33 +122,33 @@ const RegisterCommand kRegisterMap([](CLI::App& app) {
   map_cmd->require_subcommand(1);
   auto args = std::make_shared<MapArgs>();
   auto* info = map_cmd->add_subcommand("info", "Tiles, extent, cell statistics and memory of a map folder");
-  info->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
+  info->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
   info->callback([args] { run_info(*args); });
   auto* exp = map_cmd->add_subcommand("export", "Mosaic PNG of the whole map or a region (north up)");
-  exp->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
+  exp->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
   exp->add_option("--png", args->png, "Output PNG file")->required();
   exp->add_option("--region", args->region, "XMIN,YMIN,XMAX,YMAX in metres (map frame)")->delimiter(',');
   exp->add_flag("--mask", args->mask, "Draw fixed-mask cells in red");
   exp->add_option("--downsample", args->downsample, "Cells per pixel side (mean)")->check(CLI::Range(1, 64));
   exp->callback([args] { run_export(*args); });
   auto* log = map_cmd->add_subcommand("log", "The map's generations (one per drive that updated it)");
-  log->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
+  log->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
   log->callback([args] { run_log(*args); });
   auto* co = map_cmd->add_subcommand("checkout", "Write one generation of the map as a plain map folder");
-  co->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
+  co->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
   co->add_option("N", args->generation, "Generation (see map log)")
       ->required()
       ->check(perennial::cli::non_negative_integer());
   co->add_option("--out", args->out, "New map folder (must not exist or be empty)")->required();
   co->callback([args] { run_checkout(*args); });
   auto* rb = map_cmd->add_subcommand("rollback", "Make HEAD a new generation holding an older one's tiles");
-  rb->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
+  rb->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
   rb->add_option("N", args->generation, "Generation to go back to (default: the parent of HEAD's drive)")
       ->check(perennial::cli::non_negative_integer());
   rb->add_flag("--wait", args->wait, "Wait for another writer of the map instead of failing");
   rb->callback([args] { run_rollback(*args); });
   auto* pr = map_cmd->add_subcommand("prune", "Remove old generations and the files only they use");
-  pr->add_option("MAP", args->dir, "Map folder (with map.yaml)")->required();
+  pr->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
   pr->add_option("--keep", args->keep, "Generations to keep (HEAD included)")
       ->required()
       ->check(CLI::Range(1, 1000000));

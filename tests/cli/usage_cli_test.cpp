@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
 #include "run_cli.hpp"
 
@@ -36,6 +37,27 @@ TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
   // Usage errors of the parser itself are 64 too; --help is not an error.
   EXPECT_EQ(run_cli("simulate").exit_code, 64);
   EXPECT_EQ(run_cli("simulate --help").exit_code, 0);
+}
+
+TEST(UsageCli, TheMapIsNamedTheSameWayOnEveryCommand) {
+  // --map names the map folder everywhere; the commands whose subject is one map also take it first.
+  const std::filesystem::path map = std::filesystem::temp_directory_path() / "perennial_usage_map";
+  std::filesystem::remove_all(map);
+  std::filesystem::create_directories(map / "tiles");
+  std::ofstream(map / "map.yaml") << "format: perennial-tiled-map\nversion: 1\n";
+  const auto positional = run_cli("map log " + map.string());
+  const auto named = run_cli("map log --map " + map.string());
+  EXPECT_EQ(positional.exit_code, named.exit_code) << positional.output << named.output;
+  EXPECT_EQ(positional.output, named.output);
+  for (const std::string cmd : {"map info --help", "map export --help", "map log --help", "map checkout --help",
+                                "map rollback --help", "map prune --help", "mask from-geojson --help",
+                                "mask learn --help", "mask evaluate --help", "evaluate map --help",
+                                "localize --help", "build-map --help"}) {
+    const auto r = run_cli(cmd);
+    EXPECT_EQ(r.exit_code, 0) << cmd << r.output;
+    EXPECT_NE(r.output.find("--map"), std::string::npos) << cmd << ": " << r.output;
+  }
+  std::filesystem::remove_all(map);
 }
 
 TEST(UsageCli, ThePosesFrameIsForCarmenPosesOnly) {
