@@ -149,25 +149,36 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
   cmd->add_option("--out,--map", args->out, "Map folder to create or add to (map.yaml, tiles/)");
   cmd->add_option("--poses", args->poses, "Build from these poses (TUM or `t x y theta`), without matching");
   cmd->add_option("--trajectory-out", args->trajectory_out, "Write the pose of every scan used (TUM)");
-  cmd->add_option("--resolution", args->resolution, "Cell size [m] (default 0.10; 0.05 for CARMEN logs)");
-  cmd->add_option("--tile-size", args->tile_size, "Tile side [m]")->capture_default_str();
-  cmd->add_option("--buffer", o.builder.buffer_size, "Frames per relaxation buffer (paper: 20)")
+  cmd->add_option("--resolution", args->resolution, "Cell size [m] (default 0.10; 0.05 for CARMEN logs)")
+      ->check(perennial::cli::greater_than(0.0));
+  cmd->add_option("--tile-size", args->tile_size, "Tile side [m]")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
-  cmd->add_option("--delta", o.builder.update.delta, "Eq. 2 increment per frame")->capture_default_str();
+  cmd->add_option("--buffer", o.builder.buffer_size, "Frames per relaxation buffer (paper: 20)")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  cmd->add_option("--delta", o.builder.update.delta, "Eq. 2 increment per frame")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   cmd->add_option("--hit-guard", o.builder.frame.hit_guard_cells,
                   "Cells within this many cells of a hit of the same scan are not freed by its rays "
                   "(0: off)")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--frame-resolution", o.builder.scan_to_scan.resolution_m,
                   "Cell size of the matched map frames [m]")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option("--min-frame-distance", o.builder.min_frame_distance_m,
                   "A scan becomes a frame after this much motion [m] (0: every scan)")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--min-frame-yaw", o.builder.min_frame_yaw_rad, "... or this much turn [rad]")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--max-scans", o.max_scans, "Stop after this many scans (0 = all)")->capture_default_str();
   cmd->add_option("--max-range", o.occupancy.max_range_m, "VLP-16 points farther than this are dropped [m]")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option("--beam-spacing", args->spacing, "CARMEN FLASER beam step: pi/n or pi/(n-1)")
       ->capture_default_str();
@@ -178,9 +189,11 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--anchor-sigma", o.builder.anchor_sigma_m,
                   "Spring of a buffer's overlap frame to its optimised pose [m] (inf: GPS springs only)")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option("--chain-yaw-sigma", o.builder.relaxation.chain_yaw_sigma_rad,
                   "Heading confidence of a buffer's chain in the relaxation [rad] (inf: none)")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option(
          "--geopositioning", args->geopositioning,
@@ -189,39 +202,48 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--lag", o.builder.elastic_lag_frames,
                   "Elastic chain: frames stay movable this many frames after they arrive")
+      ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   cmd->add_flag("!--no-motion-compensation", o.occupancy.motion_compensation,
                 "Take every point as seen at the sweep's reference instant (diagnosis)");
   cmd->add_option("--icp-prior-sigma-xy", args->icp_prior_xy,
                   "Odometry prior of the point-to-line refinement: sigma over a step [m] (default 0.0001 "
-                  "+ 0.0003 per metre; 0.2 for CARMEN logs)");
+                  "+ 0.0003 per metre; 0.2 for CARMEN logs)")
+      ->check(perennial::cli::greater_than(0.0));
   cmd->add_option("--icp-prior-sigma-per-m", o.builder.scan_to_scan.icp_prior_sigma_xy_per_m,
                   "... plus this per metre travelled [m/m] (the vehicle's odometry after the filter's speed "
                   "scale; 0.01 for odometry of about 1 %)")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--icp-prior-sigma-yaw", args->icp_prior_yaw,
-                  "... and of the heading [rad] (default 0.001; 0.05 for CARMEN logs)");
+                  "... and of the heading [rad] (default 0.001; 0.05 for CARMEN logs)")
+      ->check(perennial::cli::greater_than(0.0));
   cmd->add_option("--local-map-keyframes", args->local_map_keyframes,
                   "Match each scan on the sub-map of this many keyframes (<= 1: on the previous frame only; "
                   "default 1 for day folders, 20 for CARMEN logs)");
   cmd->add_option("--local-map-key-distance", o.builder.local_map_key_distance_m,
                   "A frame becomes a keyframe after this much motion from the last one [m]")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--local-map-key-yaw", o.builder.local_map_key_yaw_rad, "... or this much turn [rad]")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_flag("!--no-chain-scale", o.builder.smoother.estimate_scale,
                 "Elastic chain: do not estimate a scale of the links' translations per window");
   cmd->add_option("--link-sigma-per-m", o.builder.link_sigma_xy_per_m,
                   "Elastic chain: position sigma of a matched link per metre [m/m]")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--link-sigma-xy", o.builder.link_sigma_xy_m,
                   "Elastic chain: position sigma of a matched link [m]")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_flag(
       "!--no-loop-closures", o.builder.loop_closures,
       "Elastic chain: do not match frames of a later pass on the earlier pass (loop-closure fixes)");
   cmd->add_option("--loop-sigma", o.builder.loop_sigma_m,
                   "Elastic chain: sigma of a loop-closure fix (the earlier pass's error) [m]")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option("--seed", o.builder.seed, "Seed of the matcher's random poses")
       ->check(perennial::cli::non_negative_integer())

@@ -221,6 +221,7 @@ void run(LocalizeArgs& a) {
         "--wait: a run with --update none never writes the map, so it never waits for a writer");
   a.options.localizer.update = localization::parse_update_mode(a.update);
   if (a.generation >= 0) a.options.map_generation = a.generation;
+  a.options.localizer.validate();  // before any work or message
   announce(a);
   if (!a.initial_pose.empty()) a.options.initial_pose = parse_initial_pose(a.initial_pose);
   // Eq. 1 (the paper's) on day folders and bags, the likelihood field on CARMEN logs (README), unless
@@ -281,30 +282,42 @@ const RegisterCommand kRegisterLocalize([](CLI::App& app) {
   auto& o = args->options.localizer;
   cmd->add_option("--alpha", o.alpha_masked,
                   "Weight of fixed-mask cells in eq. 1 (masked mode; --matcher index)")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--poses", o.matcher.num_poses, "Random poses per match (--matcher index)")
+      ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--threshold", o.matcher.acceptance_threshold,
                   "Matching index acceptance threshold (--matcher index)")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--field-sigma", o.likelihood.field.sigma_m,
                   "Likelihood field sigma [m] (--matcher likelihood; CARMEN logs: 0.05)")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option(
          "--field-threshold", o.likelihood.acceptance_score,
          "Likelihood score (mean field value) acceptance threshold (--matcher likelihood; CARMEN logs: 0.25)")
+      ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   cmd->add_option("--match-every-m", o.match_every_m, "Match after this distance [m] (CARMEN: every scan)")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option("--match-every-s", o.match_every_s, "... or this time [s] (CARMEN: every scan)")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
   cmd->add_option("--update-every-m", o.update_every_m, "Map update period [m] (paper: 5)")
+      ->check(perennial::cli::greater_than(0.0))
       ->capture_default_str();
-  cmd->add_option("--delta", o.map_update.delta, "Eq. 2 delta (paper: 6)")->capture_default_str();
+  cmd->add_option("--delta", o.map_update.delta, "Eq. 2 delta (paper: 6)")
+      ->check(CLI::Range(0, 100))
+      ->capture_default_str();
   cmd->add_option("--max-points", o.max_points,
                   "Occupancy vector points kept per match (0: all; --matcher index)")
+      ->check(perennial::cli::at_least(0.0))
       ->capture_default_str();
   cmd->add_option("--max-range", o.max_point_range_m, "Points farther than this are not matched [m]")
+      ->check(perennial::cli::greater_than(1.0))
       ->capture_default_str();
   cmd->add_option("--seed", o.seed, "Seed of the random poses")
       ->check(perennial::cli::non_negative_integer())

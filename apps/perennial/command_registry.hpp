@@ -33,6 +33,30 @@ inline CLI::Validator non_negative_integer() {
       "UINT", "non-negative integer");
 }
 
+/// A number strictly above `low` (CLI11's message then names the flag, not the option's field).
+inline CLI::Validator greater_than(double low) {
+  return CLI::Validator(
+      [low](std::string& text) {
+        double v = 0.0;
+        return CLI::detail::lexical_cast(text, v) && v > low
+                   ? std::string()
+                   : "'" + text + "' is not a number above " + CLI::detail::to_string(low);
+      },
+      "NUMBER > " + CLI::detail::to_string(low), "greater than");
+}
+
+/// A number at least `low`.
+inline CLI::Validator at_least(double low) {
+  return CLI::Validator(
+      [low](std::string& text) {
+        double v = 0.0;
+        return CLI::detail::lexical_cast(text, v) && v >= low
+                   ? std::string()
+                   : "'" + text + "' is not a number >= " + CLI::detail::to_string(low);
+      },
+      "NUMBER >= " + CLI::detail::to_string(low), "at least");
+}
+
 /// The command line as typed (arguments shell-quoted where needed), set by main; the report shows it.
 inline std::string& command_line() {
   static std::string line;

@@ -34,6 +34,20 @@ TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
   r = run_cli("experiment --seed -1 --out " + out.string());
   EXPECT_EQ(r.exit_code, 64) << r.output;
   EXPECT_FALSE(std::filesystem::exists(out));
+  // A value out of its range names the flag the user typed (not the option's field in the library), before
+  // any work or message.
+  for (const std::string flag : {"--threshold 2", "--alpha -1", "--max-range 0.5", "--delta 101",
+                                 "--update-every-m 0", "--poses 0"}) {
+    r = run_cli("localize --map " + out.string() + " --dataset " + out.string() + " --out " + out.string() + " " +
+                flag);
+    EXPECT_EQ(r.exit_code, 64) << flag << ": " << r.output;
+    EXPECT_EQ(r.output.rfind(flag.substr(0, flag.find(' ')) + ":", 0), 0u) << flag << ": " << r.output;
+    EXPECT_EQ(r.output.find("localize:"), std::string::npos) << r.output;
+  }
+  r = run_cli("build-map --dataset " + out.string() + " --out " + out.string() + " --buffer 0");
+  EXPECT_EQ(r.exit_code, 64) << r.output;
+  EXPECT_EQ(r.output.rfind("--buffer:", 0), 0u) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
   // Usage errors of the parser itself are 64 too; --help is not an error.
   EXPECT_EQ(run_cli("simulate").exit_code, 64);
   EXPECT_EQ(run_cli("simulate --help").exit_code, 0);
