@@ -12,25 +12,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
-find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(GeographicLib REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)  # stationarity tiles are zlib-compressed (zlib1g-dev, with libpng-dev)
-find_package(CLI11 REQUIRED)
-find_package(fmt REQUIRED)
-find_package(spdlog REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(Threads REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
-# Recordings: rosbag2 sqlite3 storage, MCAP chunks (lz4, zstd).
-pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
-# ROS 1 bags are read with Debian's librosbag-storage-dev (no ROS master needed). Its headers pull in
-# pluginlib, class_loader, rcpputils, rcutils and ament_index_cpp, each in its own include folder.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(cmake/perennial_dependencies.cmake)  # what the library links (shared with perennialConfig.cmake)
+find_package(CLI11 REQUIRED)                   # the CLI only
+# The ROS 1 bag reader's headers: pluginlib, class_loader, rcpputils, rcutils and ament_index_cpp, each in
+# its own include folder (needed to build only, not by a user of the installed library).
 find_path(ROSBAG_STORAGE_INCLUDE_DIR rosbag/bag.h REQUIRED)
 set(ROSBAG_STORAGE_INCLUDE_DIRS)
 if(NOT ROSBAG_STORAGE_INCLUDE_DIR STREQUAL "/usr/include")  # never -isystem the system folder itself
@@ -39,11 +26,6 @@ endif()
 foreach(sub pluginlib class_loader rcpputils rcutils ament_index_cpp)
   find_path(ROSBAG_${sub}_DIR NAMES ${sub} PATHS /usr/include/${sub} NO_DEFAULT_PATH REQUIRED)
   list(APPEND ROSBAG_STORAGE_INCLUDE_DIRS ${ROSBAG_${sub}_DIR})
-endforeach()
-set(ROSBAG_STORAGE_LIBRARIES)
-foreach(lib rosbag_storage roscpp_serialization rostime cpp_common console_bridge class_loader boost_filesystem)
-  find_library(ROSBAG_LIB_${lib} ${lib} REQUIRED)
-  list(APPEND ROSBAG_STORAGE_LIBRARIES ${ROSBAG_LIB_${lib}})
 endforeach()
 
 # Warnings and sanitizers are per target, through this interface library.
@@ -59,38 +41,119 @@ if(PERENNIAL_NATIVE)
   target_compile_options(perennial_flags INTERFACE -march=native)
 endif()
 
-# The library: one folder per stage of the data flow (core, sensor, map, matching, filter, mapping,
-# localization, simulation, evaluation). Files are collected per folder so each stage stays self-contained.
-file(GLOB_RECURSE PERENNIAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/perennial/*.cpp)
-# The commit the library was built from (the report names it), regenerated at every build.
+# The library in layers, one static library each (and all of them as one shared library), so a user of
+# the matcher links perennial::core only, not the recordings' readers, the simulator or the report:
+#   core        types, georeference, files, the tiled map, matching, the Kalman filter
+#   sensor      VLP-16 pcap, day folders, ROS 1 / ROS 2 bags and MCAP, occupancy vectors
+#   pipelines   evaluation, map building, localization
+#   simulation  the simulated world and its sensors
+#   experiment  the paper's experiment and its report
+# Each layer's objects are compiled once, position-independent (without semantic interposition, so calls
+# inside the library inline as in a static build), and go into both.
 set(PERENNIAL_GIT_REVISION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/git_revision.cpp)
-add_custom_target(perennial_git_revision
+add_custom_target(perennial_git_revision  # the commit the library was built from (the report names it)
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${PERENNIAL_GIT_REVISION_CPP}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_revision.cmake
   BYPRODUCTS ${PERENNIAL_GIT_REVISION_CPP}
   COMMENT "" VERBATIM)
-add_library(perennial STATIC ${PERENNIAL_SOURCES} ${PERENNIAL_GIT_REVISION_CPP})
-add_dependencies(perennial perennial_git_revision)
-add_library(perennial::perennial ALIAS perennial)
-target_include_directories(perennial PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(perennial
-  PUBLIC Eigen3::Eigen fmt::fmt spdlog::spdlog Threads::Threads
-  PRIVATE perennial_flags yaml-cpp PNG::PNG ZLIB::ZLIB PkgConfig::PCAP nlohmann_json::nlohmann_json ${GeographicLib_LIBRARIES}
-          PkgConfig::SQLITE3 PkgConfig::LZ4 PkgConfig::ZSTD ${ROSBAG_STORAGE_LIBRARIES})
-target_include_directories(perennial PRIVATE ${GeographicLib_INCLUDE_DIRS})
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/perennial/core/version.cpp
+  PROPERTIES COMPILE_DEFINITIONS PERENNIAL_VERSION="${PROJECT_VERSION}")
 # Only the ROS 1 bag reader sees the rosbag headers (system includes: their warnings are not ours).
 list(TRANSFORM ROSBAG_STORAGE_INCLUDE_DIRS PREPEND "-isystem" OUTPUT_VARIABLE ROSBAG_ISYSTEM)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/perennial/sensor/recording/ros1_bag_reader.cpp
   PROPERTIES COMPILE_OPTIONS "${ROSBAG_ISYSTEM}")
-target_compile_definitions(perennial PUBLIC PERENNIAL_VERSION="${PROJECT_VERSION}"
-                                   PRIVATE PERENNIAL_SHARE_DIR="${CMAKE_CURRENT_SOURCE_DIR}/share/perennial")
+
+set(PERENNIAL_LAYERS)
+set(PERENNIAL_PRIVATE_DEPS)
+# perennial_layer(NAME DIRS dir... [EXTRA file...] PUBLIC dep... PRIVATE dep...)
+function(perennial_layer name)
+  cmake_parse_arguments(L "" "" "DIRS;EXTRA;PUBLIC;PRIVATE" ${ARGN})
+  set(sources)
+  foreach(dir ${L_DIRS})
+    file(GLOB_RECURSE found CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/perennial/${dir}/*.cpp)
+    list(APPEND sources ${found})
+  endforeach()
+  set(objects perennial_${name}_objects)
+  add_library(${objects} OBJECT ${sources} ${L_EXTRA})
+  set_target_properties(${objects} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${objects} PRIVATE -fno-semantic-interposition)
+  target_link_libraries(${objects} PUBLIC ${L_PUBLIC} PRIVATE perennial_flags ${L_PRIVATE})
+  target_include_directories(${objects} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+  add_library(perennial_${name} STATIC $<TARGET_OBJECTS:${objects}>)
+  add_library(perennial::${name} ALIAS perennial_${name})
+  set_target_properties(perennial_${name} PROPERTIES EXPORT_NAME ${name})
+  target_include_directories(perennial_${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                                      $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(perennial_${name} PUBLIC ${L_PUBLIC} PRIVATE ${L_PRIVATE})
+  set(PERENNIAL_LAYERS ${PERENNIAL_LAYERS} ${name} PARENT_SCOPE)
+  set(PERENNIAL_PRIVATE_DEPS ${PERENNIAL_PRIVATE_DEPS} ${L_PRIVATE} PARENT_SCOPE)
+endfunction()
+
+perennial_layer(core DIRS core io map matching filter EXTRA ${PERENNIAL_GIT_REVISION_CPP}
+  PUBLIC Eigen3::Eigen fmt::fmt Threads::Threads
+  PRIVATE spdlog::spdlog yaml-cpp PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json perennial_deps::GeographicLib)
+add_dependencies(perennial_core_objects perennial_git_revision)
+perennial_layer(sensor DIRS sensor
+  PUBLIC perennial_core
+  PRIVATE spdlog::spdlog yaml-cpp ZLIB::ZLIB PkgConfig::PCAP PkgConfig::SQLITE3 PkgConfig::LZ4 PkgConfig::ZSTD
+          perennial_deps::rosbag_storage)
+perennial_layer(pipelines DIRS evaluation mapping localization
+  PUBLIC perennial_sensor
+  PRIVATE spdlog::spdlog yaml-cpp ZLIB::ZLIB)
+perennial_layer(simulation DIRS simulation
+  PUBLIC perennial_sensor
+  PRIVATE yaml-cpp)
+perennial_layer(experiment DIRS experiment
+  PUBLIC perennial_pipelines perennial_simulation
+  PRIVATE yaml-cpp)
+list(REMOVE_DUPLICATES PERENNIAL_PRIVATE_DEPS)
+
+# All the layers: what the CLI, the tests and the benchmarks link.
+add_library(perennial INTERFACE)
+add_library(perennial::perennial ALIAS perennial)
+target_link_libraries(perennial INTERFACE perennial_experiment)
+
+# The same objects as one shared library (libperennial.so), for programs that load it.
+set(PERENNIAL_ALL_OBJECTS)
+foreach(layer ${PERENNIAL_LAYERS})
+  list(APPEND PERENNIAL_ALL_OBJECTS $<TARGET_OBJECTS:perennial_${layer}_objects>)
+endforeach()
+add_library(perennial_shared SHARED ${PERENNIAL_ALL_OBJECTS})
+add_library(perennial::shared ALIAS perennial_shared)
+set_target_properties(perennial_shared PROPERTIES OUTPUT_NAME perennial EXPORT_NAME shared
+                                                  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_include_directories(perennial_shared PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                                                   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(perennial_shared PUBLIC Eigen3::Eigen fmt::fmt Threads::Threads
+                                       PRIVATE perennial_flags ${PERENNIAL_PRIVATE_DEPS})
 
 # The thin CLI: each subcommand in its own file, registered at start-up.
 file(GLOB PERENNIAL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/perennial/*.cpp)
 add_executable(perennial_cli ${PERENNIAL_CLI_SOURCES})
 # The CLI's units each include CLI11 (header-only, ~6 s of compile a unit): compiled as a few unity units.
 set_target_properties(perennial_cli PROPERTIES OUTPUT_NAME perennial UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 6)
-target_link_libraries(perennial_cli PRIVATE perennial perennial_flags CLI11::CLI11 yaml-cpp)
+target_link_libraries(perennial_cli PRIVATE perennial perennial_flags CLI11::CLI11 yaml-cpp spdlog::spdlog)
+
+# Install: headers, the layer libraries and the shared one, the CLI, share/perennial, and the package
+# config (find_package(perennial) then perennial::core, ..., perennial::perennial, perennial::shared).
+install(DIRECTORY src/perennial DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+set(PERENNIAL_INSTALLED_LIBRARIES)
+foreach(layer ${PERENNIAL_LAYERS})
+  list(APPEND PERENNIAL_INSTALLED_LIBRARIES perennial_${layer})
+endforeach()
+install(TARGETS ${PERENNIAL_INSTALLED_LIBRARIES} perennial perennial_shared EXPORT perennialTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS perennial_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY share/perennial DESTINATION ${CMAKE_INSTALL_DATADIR})
+set(PERENNIAL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/perennial)
+install(EXPORT perennialTargets NAMESPACE perennial:: DESTINATION ${PERENNIAL_CMAKE_DIR})
+configure_package_config_file(cmake/perennialConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/perennialConfig.cmake
+                              INSTALL_DESTINATION ${PERENNIAL_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/perennialConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/perennialConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/perennialConfigVersion.cmake
+              cmake/perennial_dependencies.cmake DESTINATION ${PERENNIAL_CMAKE_DIR})
 
 if(PERENNIAL_BUILD_TESTS)
   enable_testing()

@@ -14,8 +14,7 @@ CXX=${CXX:-clang++-14}
 jobs=${JOBS:-1}
 mkdir -p "$out/obj"
 san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-flags="-std=c++20 -O1 -g $san -I$root/src -I/usr/include/eigen3 -DPERENNIAL_VERSION=\"fuzz\" \
-  -DPERENNIAL_SHARE_DIR=\"$root/share/perennial\""
+flags="-std=c++20 -O1 -g $san -I$root/src -I/usr/include/eigen3 -DPERENNIAL_VERSION=\"fuzz\""
 rosbag="-isystem /usr/include/pluginlib -isystem /usr/include/class_loader -isystem /usr/include/rcpputils \
   -isystem /usr/include/rcutils -isystem /usr/include/ament_index_cpp"
 # The libraries the CMake build links (CMakeLists.txt), bzip2 for the CARMEN .bz2 logs.

@@ -15,3 +15,12 @@ if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(perennial_tests PRIVATE -O1)
 endif()
 gtest_discover_tests(perennial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# The installed tree, used from a separate CMake project (install_test.sh). Not under the sanitizers: the
+# installed static libraries would need their runtime in the consumer's link.
+if(NOT PERENNIAL_SANITIZE)
+  add_dependencies(perennial_tests perennial_shared)  # installed with the rest: built by the test command
+  add_test(NAME InstallAndConsume
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(InstallAndConsume PROPERTIES TIMEOUT 300 LABELS install)
+endif()

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <string>
 
+#include "../map/test_map_dir.hpp"
 #include "run_cli.hpp"
 
 namespace perennial {
@@ -14,7 +15,8 @@ namespace {
 namespace fs = std::filesystem;
 
 testing::CliResult localize(const std::string& dataset, const std::string& options) {
-  const fs::path dir = fs::temp_directory_path() / "perennial_localize_options_cli_test";
+  testing::TempDir tmp("localize_options");
+  const fs::path dir = tmp.path / "run";
   return testing::run_cli("localize --map " + (dir / "nomap").string() + " --dataset " + dataset + " --out " +
                           (dir / "run").string() + " --initial-pose 0,0,0@0 " + options);
 }

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../map/test_map_dir.hpp"
 #include "run_cli.hpp"
 
 namespace perennial::testing {
@@ -21,7 +22,8 @@ TEST(UsageCli, AMisspelledCommandIsUnknownAndTheNearestIsSuggested) {
 }
 
 TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
-  const std::filesystem::path out = std::filesystem::temp_directory_path() / "perennial_usage_never";
+  testing::TempDir tmp("usage");
+  const std::filesystem::path out = tmp.path / "never";
   std::filesystem::remove_all(out);
   auto r = run_cli("simulate --out " + out.string() + " --days -3");
   EXPECT_EQ(r.exit_code, 64) << r.output;
@@ -36,10 +38,10 @@ TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
   EXPECT_FALSE(std::filesystem::exists(out));
   // A value out of its range names the flag the user typed (not the option's field in the library), before
   // any work or message.
-  for (const std::string flag : {"--threshold 2", "--alpha -1", "--max-range 0.5", "--delta 101",
-                                 "--update-every-m 0", "--poses 0"}) {
-    r = run_cli("localize --map " + out.string() + " --dataset " + out.string() + " --out " + out.string() + " " +
-                flag);
+  for (const std::string flag :
+       {"--threshold 2", "--alpha -1", "--max-range 0.5", "--delta 101", "--update-every-m 0", "--poses 0"}) {
+    r = run_cli("localize --map " + out.string() + " --dataset " + out.string() + " --out " + out.string() +
+                " " + flag);
     EXPECT_EQ(r.exit_code, 64) << flag << ": " << r.output;
     EXPECT_EQ(r.output.rfind(flag.substr(0, flag.find(' ')) + ":", 0), 0u) << flag << ": " << r.output;
     EXPECT_EQ(r.output.find("localize:"), std::string::npos) << r.output;
@@ -55,7 +57,8 @@ TEST(UsageCli, ValuesAreCheckedBeforeAnyWork) {
 
 TEST(UsageCli, TheMapIsNamedTheSameWayOnEveryCommand) {
   // --map names the map folder everywhere; the commands whose subject is one map also take it first.
-  const std::filesystem::path map = std::filesystem::temp_directory_path() / "perennial_usage_map";
+  testing::TempDir tmp("usage_map");
+  const std::filesystem::path map = tmp.path / "map";
   std::filesystem::remove_all(map);
   std::filesystem::create_directories(map / "tiles");
   std::ofstream(map / "map.yaml") << "format: perennial-tiled-map\nversion: 1\n";
@@ -63,10 +66,10 @@ TEST(UsageCli, TheMapIsNamedTheSameWayOnEveryCommand) {
   const auto named = run_cli("map log --map " + map.string());
   EXPECT_EQ(positional.exit_code, named.exit_code) << positional.output << named.output;
   EXPECT_EQ(positional.output, named.output);
-  for (const std::string cmd : {"map info --help", "map export --help", "map log --help", "map checkout --help",
-                                "map rollback --help", "map prune --help", "mask from-geojson --help",
-                                "mask learn --help", "mask evaluate --help", "evaluate map --help",
-                                "localize --help", "build-map --help"}) {
+  for (const std::string cmd :
+       {"map info --help", "map export --help", "map log --help", "map checkout --help",
+        "map rollback --help", "map prune --help", "mask from-geojson --help", "mask learn --help",
+        "mask evaluate --help", "evaluate map --help", "localize --help", "build-map --help"}) {
     const auto r = run_cli(cmd);
     EXPECT_EQ(r.exit_code, 0) << cmd << r.output;
     EXPECT_NE(r.output.find("--map"), std::string::npos) << cmd << ": " << r.output;

@@ -7,6 +7,7 @@
 #include <sstream>
 #include <string>
 
+#include "../map/test_map_dir.hpp"
 #include "perennial/core/error.hpp"
 
 namespace perennial::evaluation {
@@ -17,7 +18,8 @@ TEST(Tum, RoundTripThroughAFile) {
   for (int i = 0; i < 100; ++i)
     poses.push_back(
         {1673400472.123456789 + 0.02 * i, {0.5 * i - 3.0, -0.25 * i, normalize_angle(0.1 * i - 3.0)}});
-  const auto path = std::filesystem::temp_directory_path() / "perennial_tum_round_trip.txt";
+  testing::TempDir tmp("perennial_tum");
+  const auto path = tmp.path / "round_trip.txt";
   write_tum_file(path, poses);
   const auto back = read_tum_file(path);
   std::filesystem::remove(path);

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "../cli/run_cli.hpp"
+#include "../map/test_map_dir.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/relations.hpp"
 #include "perennial/filter/trajectory.hpp"
@@ -91,7 +92,8 @@ TEST(CarmenInputsTest, OdometryStepsReproduceTheLoggedPoses) {
 
 TEST(CarmenInputsTest, LocalizeWithoutInitialPoseSaysItNeedsOne) {
   if (!std::filesystem::exists(PERENNIAL_CLI_PATH)) GTEST_SKIP() << "CLI not built: " << PERENNIAL_CLI_PATH;
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / "perennial_carmen_cli_test";
+  testing::TempDir tmp("carmen_cli");
+  const std::filesystem::path dir = tmp.path / "run";
   std::filesystem::create_directories(dir);
   {
     std::ofstream f(dir / "tiny.clf");

@@ -1,10 +1,11 @@
 #include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <yaml-cpp/yaml.h>
 
+#include "../map/test_map_dir.hpp"
 #include "perennial/sensor/dataset/csv_io.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/simulation/simulator.hpp"
@@ -14,7 +15,8 @@ namespace perennial::simulation {
 namespace {
 
 TEST(SimEndToEnd, TwoShortDaysWriteACompleteCampaign) {
-  const auto out = std::filesystem::temp_directory_path() / "perennial_sim_e2e";
+  testing::TempDir tmp("sim_e2e");
+  const auto out = tmp.path / "sim";
   std::filesystem::remove_all(out);
   SimulationOptions options;
   options.days = 2;
@@ -59,18 +61,22 @@ TEST(SimEndToEnd, TwoShortDaysWriteACompleteCampaign) {
   SimulationOptions one = options;
   one.days = 1;
   (void)simulate_campaign(world, one, again);
-  const auto a = sensor::read_imu_csv(out / "day-01" / "imu.csv"), b = sensor::read_imu_csv(again / "day-01" / "imu.csv");
+  const auto a = sensor::read_imu_csv(out / "day-01" / "imu.csv"),
+             b = sensor::read_imu_csv(again / "day-01" / "imu.csv");
   ASSERT_EQ(a.size(), b.size());
   EXPECT_DOUBLE_EQ(a[100].gyro_z, b[100].gyro_z);
-  EXPECT_EQ(std::filesystem::file_size(out / "day-01" / "lidar.pcap"), std::filesystem::file_size(again / "day-01" / "lidar.pcap"));
+  EXPECT_EQ(std::filesystem::file_size(out / "day-01" / "lidar.pcap"),
+            std::filesystem::file_size(again / "day-01" / "lidar.pcap"));
   std::filesystem::remove_all(out);
 }
 
 TEST(SimEndToEnd, CommandLineSimulatesADay) {
-  const auto out = std::filesystem::temp_directory_path() / "perennial_sim_cli";
+  testing::TempDir tmp("sim_cli");
+  const auto out = tmp.path / "sim";
   std::filesystem::remove_all(out);
   const std::string cmd = std::string(PERENNIAL_CLI_PATH) + " simulate --out " + out.string() +
-                          " --days 1 --seed 3 --route-length 20 --threads 1 > " + (out.string() + ".log") + " 2>&1";
+                          " --days 1 --seed 3 --route-length 20 --threads 1 > " + (out.string() + ".log") +
+                          " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
   EXPECT_TRUE(std::filesystem::exists(out / "day-01" / "dataset.yaml"));
   EXPECT_GT(std::filesystem::file_size(out / "day-01" / "lidar.pcap"), 0u);
@@ -85,7 +91,8 @@ TEST(SimEndToEnd, CommandLineSimulatesADay) {
   EXPECT_EQ(std::system(from_world.c_str()), 0) << from_world;
   EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(again) / "day-01" / "gps.csv"));
   std::filesystem::remove_all(again);
-  const std::string bad = std::string(PERENNIAL_CLI_PATH) + " simulate --out " + out.string() + " --days 0 > /dev/null 2>&1";
+  const std::string bad =
+      std::string(PERENNIAL_CLI_PATH) + " simulate --out " + out.string() + " --days 0 > /dev/null 2>&1";
   EXPECT_NE(std::system(bad.c_str()), 0);
   std::filesystem::remove_all(out);
   std::filesystem::remove(out.string() + ".log");

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "../map/test_map_dir.hpp"
 #include "perennial/sensor/dataset/csv_io.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
@@ -25,7 +26,12 @@ sensor::TruePose pose_at(const std::vector<sensor::TruePose>& poses, double t) {
   const sensor::TruePose& a = *(it - 1);
   const double u = (t - a.stamp) / (b.stamp - a.stamp);
   auto lerp = [u](double p, double q) { return p + u * (q - p); };
-  return {t, lerp(a.x, b.x), lerp(a.y, b.y), lerp(a.z, b.z), lerp(a.roll, b.roll), lerp(a.pitch, b.pitch),
+  return {t,
+          lerp(a.x, b.x),
+          lerp(a.y, b.y),
+          lerp(a.z, b.z),
+          lerp(a.roll, b.roll),
+          lerp(a.pitch, b.pitch),
           a.yaw + u * normalize_angle(b.yaw - a.yaw)};
 }
 
@@ -36,7 +42,8 @@ TEST(SimLidarDecode, DecodedPointsLandOnTheSimulatedScene) {
   options.max_route_length_m = 45.0;
   const auto schedule = make_schedule(2, options.seed);
   const DayPlan plan = plan_day(world, schedule[1], options.seed);
-  const auto dir = std::filesystem::temp_directory_path() / "perennial_sim_decode";
+  testing::TempDir tmp("sim_decode");
+  const auto dir = tmp.path / "d";
   std::filesystem::remove_all(dir);
   (void)simulate_day(world, plan, options, dir);
   const sensor::DayDataset ds = sensor::load_day_dataset(dir);
@@ -71,7 +78,8 @@ TEST(SimLidarDecode, DecodedPointsLandOnTheSimulatedScene) {
       }
       const sensor::TruePose T = pose_at(poses, pt.time);
       const auto R = rotation_rpy(T.roll, T.pitch, T.yaw);
-      const Vec3 pw{T.x + R[0] * pc.x + R[1] * pc.y + R[2] * pc.z, T.y + R[3] * pc.x + R[4] * pc.y + R[5] * pc.z,
+      const Vec3 pw{T.x + R[0] * pc.x + R[1] * pc.y + R[2] * pc.z,
+                    T.y + R[3] * pc.x + R[4] * pc.y + R[5] * pc.z,
                     T.z + R[6] * pc.x + R[7] * pc.y + R[8] * pc.z};
       if (pw.z < 0.12) {
         ++ground;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "../map/test_map_dir.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/simulation/world.hpp"
 #include "perennial/simulation/world_io.hpp"
@@ -216,7 +217,8 @@ TEST_F(WorldChecks, ListsMustBeLists) {
 TEST(WorldChecksDefault, DefaultWorldPassesEveryCheck) {
   const World w = default_world();
   EXPECT_NO_THROW(check_world(w));
-  const auto dir = std::filesystem::temp_directory_path() / "perennial_world_checks_default";
+  testing::TempDir tmp("world_checks");
+  const auto dir = tmp.path / "w";
   std::filesystem::create_directories(dir);
   write_world_yaml(w, dir / "world.yaml");
   EXPECT_NO_THROW((void)read_world_yaml(dir / "world.yaml"));

@@ -1,3 +1,5 @@
+#include "perennial/simulation/world.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -5,10 +7,10 @@
 #include <fstream>
 #include <map>
 
+#include "../map/test_map_dir.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/simulation/day_plan.hpp"
 #include "perennial/simulation/truth.hpp"
-#include "perennial/simulation/world.hpp"
 #include "perennial/simulation/world_io.hpp"
 
 namespace perennial::simulation {
@@ -27,8 +29,12 @@ bool polygons_overlap(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
       const Vec2 p = (*poly)[i], q = (*poly)[(i + 1) % poly->size()];
       const Vec2 axis{-(q.y - p.y), q.x - p.x};
       double amin = 1e18, amax = -1e18, bmin = 1e18, bmax = -1e18;
-      for (const Vec2& v : a) amin = std::min(amin, v.x * axis.x + v.y * axis.y), amax = std::max(amax, v.x * axis.x + v.y * axis.y);
-      for (const Vec2& v : b) bmin = std::min(bmin, v.x * axis.x + v.y * axis.y), bmax = std::max(bmax, v.x * axis.x + v.y * axis.y);
+      for (const Vec2& v : a)
+        amin = std::min(amin, v.x * axis.x + v.y * axis.y),
+        amax = std::max(amax, v.x * axis.x + v.y * axis.y);
+      for (const Vec2& v : b)
+        bmin = std::min(bmin, v.x * axis.x + v.y * axis.y),
+        bmax = std::max(bmax, v.x * axis.x + v.y * axis.y);
       if (amax < bmin || bmax < amin) return false;
     }
   return true;
@@ -103,7 +109,8 @@ TEST(SimWorld, TrunksAreCloseToParkedCars) {
 
 TEST(SimWorld, YamlRoundTripKeepsEverything) {
   const World w = default_world();
-  const auto dir = std::filesystem::temp_directory_path() / "perennial_sim_world_yaml";
+  testing::TempDir tmp("world_yaml");
+  const auto dir = tmp.path / "w";
   std::filesystem::create_directories(dir);
   write_world_yaml(w, dir / "world.yaml");
   const World b = read_world_yaml(dir / "world.yaml");
@@ -132,13 +139,16 @@ TEST(SimWorld, YamlRoundTripKeepsEverything) {
 }
 
 TEST(SimWorld, UserWorldWithRowsAndBadEntries) {
-  const auto dir = std::filesystem::temp_directory_path() / "perennial_sim_world_user";
+  testing::TempDir tmp("world_user");
+  const auto dir = tmp.path / "w";
   std::filesystem::create_directories(dir);
   const auto good = dir / "good.yaml";
-  std::ofstream(good) << "format: perennial-world\nversion: 1\n"
-                         "route:\n  waypoints: [[0, 0], [50, 0], [50, 20]]\n"
-                         "parking_rows:\n  - {area: A, first_center: [5, 4], direction_deg: 0, count: 10, yaw_deg: 90}\n"
-                         "structures:\n  - kind: tree_trunk\n    shapes: [{type: cylinder, center: [10, 9], radius_m: 0.2, z_max_m: 3}]\n";
+  std::ofstream(good)
+      << "format: perennial-world\nversion: 1\n"
+         "route:\n  waypoints: [[0, 0], [50, 0], [50, 20]]\n"
+         "parking_rows:\n  - {area: A, first_center: [5, 4], direction_deg: 0, count: 10, yaw_deg: 90}\n"
+         "structures:\n  - kind: tree_trunk\n    shapes: [{type: cylinder, center: [10, 9], radius_m: 0.2, "
+         "z_max_m: 3}]\n";
   const World w = read_world_yaml(good);
   EXPECT_EQ(w.spaces.size(), 10u);
   EXPECT_NEAR(w.spaces[9].center.x, 27.5, 1e-9);
@@ -146,12 +156,14 @@ TEST(SimWorld, UserWorldWithRowsAndBadEntries) {
   EXPECT_TRUE(w.structures[0].fixed) << "trunks are fixed by default";
   const auto bad = dir / "bad.yaml";
   std::ofstream(bad) << "format: perennial-world\nversion: 1\nroute:\n  waypoints: [[0, 0], [50, 0]]\n"
-                        "structures:\n  - kind: building\n    shapes:\n      - {type: pyramid, center: [0, 0], z_max_m: 3}\n";
+                        "structures:\n  - kind: building\n    shapes:\n      - {type: pyramid, center: [0, "
+                        "0], z_max_m: 3}\n";
   try {
     (void)read_world_yaml(bad);
     ADD_FAILURE() << "expected an InputError";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("bad.yaml:8: unknown shape type 'pyramid'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("bad.yaml:8: unknown shape type 'pyramid'"), std::string::npos)
+        << e.what();
   }
   std::filesystem::remove_all(dir);
 }
@@ -160,7 +172,8 @@ TEST(SimPlan, VehiclesWithinSizeRangesInsideSpacesWithoutOverlap) {
   const World w = default_world();
   const auto schedule = make_schedule(6, 42);
   std::vector<Footprint> trunks;
-  for (const Footprint& f : structure_footprints(w, 0.0, 1.7)) trunks.push_back(f);  // all but canopies and lamp heads
+  for (const Footprint& f : structure_footprints(w, 0.0, 1.7))
+    trunks.push_back(f);  // all but canopies and lamp heads
   for (const DaySchedule& s : schedule) {
     const DayPlan plan = plan_day(w, s, 42);
     EXPECT_NEAR(plan.occupancy_share(), s.occupancy, 0.01);
@@ -209,7 +222,8 @@ TEST(SimPlan, ReproducibleWithTheSeedAndNewEveryDay) {
   }
   ASSERT_EQ(a.moving.size(), b.moving.size());
   bool differs = c.parked.size() != a.parked.size();
-  for (std::size_t i = 0; !differs && i < a.parked.size(); ++i) differs = a.parked[i].space_id != c.parked[i].space_id;
+  for (std::size_t i = 0; !differs && i < a.parked.size(); ++i)
+    differs = a.parked[i].space_id != c.parked[i].space_id;
   EXPECT_TRUE(differs) << "another seed parks other cars";
   // Two days of the same campaign with the same occupancy still differ in placement.
   DaySchedule d2 = s1[1], d3 = s1[1];
@@ -217,7 +231,8 @@ TEST(SimPlan, ReproducibleWithTheSeedAndNewEveryDay) {
   const DayPlan p2 = plan_day(w, d2, 5), p3 = plan_day(w, d3, 5);
   int same = 0;
   for (std::size_t i = 0; i < std::min(p2.parked.size(), p3.parked.size()); ++i)
-    same += p2.parked[i].space_id == p3.parked[i].space_id && p2.parked[i].body.center.x == p3.parked[i].body.center.x;
+    same += p2.parked[i].space_id == p3.parked[i].space_id &&
+            p2.parked[i].body.center.x == p3.parked[i].body.center.x;
   EXPECT_EQ(same, 0);
 }
 
@@ -249,7 +264,9 @@ TEST(SimTruth, FixedFootprintsAreTheMaskStructures) {
   const auto fixed = fixed_structure_footprints(w);
   int circles = 0, polys = 0;
   for (const Footprint& f : fixed) {
-    EXPECT_TRUE(f.kind == "building" || f.kind == "tree_trunk" || f.kind == "street_light" || f.kind == "post") << f.kind;
+    EXPECT_TRUE(f.kind == "building" || f.kind == "tree_trunk" || f.kind == "street_light" ||
+                f.kind == "post")
+        << f.kind;
     (f.circle ? circles : polys)++;
   }
   EXPECT_GE(polys, 4);

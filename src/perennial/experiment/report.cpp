@@ -17,10 +17,6 @@
 #include "perennial/experiment/experiment.hpp"
 #include "perennial/io/atomic_file.hpp"
 
-#ifndef PERENNIAL_SHARE_DIR
-#define PERENNIAL_SHARE_DIR "share/perennial"
-#endif
-
 namespace perennial::experiment {
 namespace fs = std::filesystem;
 namespace {
@@ -52,9 +48,20 @@ std::string escape(const std::string& s) {
   return o;
 }
 
+/// share/perennial/plot_experiment.py: $PERENNIAL_SHARE_DIR if set; else beside the running program as
+/// installed (BIN/../share/perennial) or in the source tree it was built in (a parent folder's
+/// share/perennial). No build-time path: an installed program finds its data wherever it is installed.
 fs::path plot_script() {
-  if (const char* env = std::getenv("PERENNIAL_SHARE_DIR")) return fs::path(env) / "plot_experiment.py";
-  return fs::path(PERENNIAL_SHARE_DIR) / "plot_experiment.py";
+  const fs::path name = "plot_experiment.py";
+  if (const char* env = std::getenv("PERENNIAL_SHARE_DIR")) return fs::path(env) / name;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    for (fs::path dir = exe.parent_path(); !dir.empty(); dir = dir.parent_path()) {
+      if (const fs::path p = dir / "share" / "perennial" / name; fs::exists(p)) return p;
+      if (dir == dir.root_path()) break;
+    }
+  return fs::path("share") / "perennial" / name;
 }
 
 /// The first line of /proc/cpuinfo's "model name", or "".

@@ -25,13 +25,10 @@
 #include <tuple>
 
 #include "perennial/core/error.hpp"
+#include "perennial/core/version.hpp"
 #include "perennial/sensor/recording/mcap.hpp"
 #include "perennial/sensor/recording/mcap_format.hpp"
 #include "perennial/sensor/recording/message_schemas.hpp"
-
-#ifndef PERENNIAL_VERSION
-#define PERENNIAL_VERSION "dev"
-#endif
 
 namespace perennial::sensor::recording {
 namespace {
@@ -113,7 +110,7 @@ class McapWriter final : public MessageLogWriter {
       throw std::runtime_error(fmt::format("{}: cannot create: {}", path_.string(), std::strerror(errno)));
     put(kMagic);
     Bytes header;
-    const std::string library = "perennial " PERENNIAL_VERSION;
+    const std::string library = std::string("perennial ") + version();
     header.record(kHeader, 4 + 4 + 4 + library.size());
     header.string("ros2");
     header.string(library);

@@ -1,0 +1,10 @@
+# A separate project that uses an installed perennial: find_package, then link one layer (the matcher's).
+cmake_minimum_required(VERSION 3.25)
+project(perennial_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+find_package(perennial 0.1 REQUIRED)
+add_executable(consumer_static consumer.cpp)
+target_link_libraries(consumer_static PRIVATE perennial::core)
+add_executable(consumer_shared consumer.cpp)
+target_link_libraries(consumer_shared PRIVATE perennial::shared)
