@@ -79,10 +79,10 @@ void print_summary(const localization::DriveSummary& s, bool with_truth) {
 void run_day(LocalizeArgs& a) {
   Progress progress(fmt::format("localize {} ({})", a.dataset, a.update));
   a.options.progress = [&](double f) { progress.update(f); };
-  const localization::DriveResult r = localization::run_drive(a.map_dir, a.dataset, a.options);
+  // Streamed: the rows go to the run folder as the drive goes (memory bounded by the map around the car).
+  const localization::DriveSummary s = localization::run_drive(a.map_dir, a.dataset, a.out, a.options);
   progress.done();
-  localization::write_drive_outputs(a.out, r);
-  print_summary(r.summary, true);
+  print_summary(s, true);
   fmt::print("wrote {}/trajectory.tum, errors.csv, summary.yaml\n", a.out);
 }
 

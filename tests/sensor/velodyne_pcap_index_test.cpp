@@ -12,6 +12,7 @@
 #include "perennial/sensor/velodyne/udp_pcap_writer.hpp"
 #include "perennial/sensor/velodyne/vlp16_packet_encoder.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_index.hpp"
+#include "perennial/sensor/velodyne/vlp16_pcap_stream.hpp"
 
 namespace perennial::sensor {
 namespace {
@@ -107,6 +108,41 @@ TEST(Vlp16PcapIndex, AFileChangedAfterIndexingIsAClearError) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find(file.string() + ": packet "), std::string::npos) << e.what();
   }
+  std::filesystem::remove(file);
+}
+
+// The same sweeps read as a stream (a drive too long to index up front): what a plain reading gives, with
+// only the sweep at hand's packets remembered.
+TEST(Vlp16PcapStream, SweepsEqualAPlainReadingHoldingASweepsPackets) {
+  const auto file =
+      std::filesystem::temp_directory_path() / ("perennial_" + std::to_string(::getpid()) + "_stream.pcap");
+  {
+    UdpPcapWriter w(file);
+    for (int k = 0; k < 3000; ++k) {
+      if (k >= 1500 && k < 1510) continue;  // a gap
+      w.write(spin_time(k), spin_packet(k));
+      if (k == 2200) w.write(spin_time(k) + 3e-5, spin_packet(k - 1));  // time goes back: skipped
+    }
+  }
+  Vlp16PcapStats plain_stats;
+  const std::vector<LidarRevolution> plain = read_vlp16_pcap(file, {}, &plain_stats);
+  ASSERT_GE(plain.size(), 30u);
+  Vlp16PcapStream stream(file);
+  EXPECT_TRUE(stream.on_demand());
+  std::size_t k = 0, most = 0;
+  while (const auto sweep = stream.next()) {
+    ASSERT_LT(k, plain.size());
+    EXPECT_TRUE(sweep->points.empty());
+    if (k % 2 == 0) expect_same(stream.points(), plain[k], k);  // decoded or not, in any pattern
+    most = std::max(most, stream.packets_held());
+    ++k;
+  }
+  EXPECT_EQ(k, plain.size());
+  EXPECT_EQ(stream.stats().data_packets, plain_stats.data_packets);
+  EXPECT_EQ(stream.stats().returns, plain_stats.returns);
+  EXPECT_EQ(stream.stats().gaps, 1u);
+  EXPECT_EQ(stream.stats().time_backwards, 1u);
+  EXPECT_LE(most, 200u);  // a turn is ~75 packets; the whole file is 3000
   std::filesystem::remove(file);
 }
 

@@ -12,12 +12,14 @@
 
 namespace perennial::evaluation {
 
+std::string tum_line(const filter::TimedPose& p) {
+  const double half = 0.5 * p.pose.yaw;
+  return fmt::format("{:.9f} {:.6f} {:.6f} 0 0 0 {:.9f} {:.9f}\n", p.stamp, p.pose.x, p.pose.y,
+                     std::sin(half), std::cos(half));
+}
+
 void write_tum(std::ostream& out, std::span<const filter::TimedPose> poses) {
-  for (const filter::TimedPose& p : poses) {
-    const double half = 0.5 * p.pose.yaw;
-    out << fmt::format("{:.9f} {:.6f} {:.6f} 0 0 0 {:.9f} {:.9f}\n", p.stamp, p.pose.x, p.pose.y,
-                       std::sin(half), std::cos(half));
-  }
+  for (const filter::TimedPose& p : poses) out << tum_line(p);
 }
 
 void write_tum_file(const std::filesystem::path& path, std::span<const filter::TimedPose> poses) {

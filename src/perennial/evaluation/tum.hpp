@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <iosfwd>
 #include <span>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -14,6 +15,8 @@ namespace perennial::evaluation {
 
 /// Writes the poses (stamps with 9 decimals, positions with 6, quaternions with 9).
 void write_tum(std::ostream& out, std::span<const filter::TimedPose> poses);
+/// One pose as a line of a TUM file (with its newline), as write_tum() writes it.
+std::string tum_line(const filter::TimedPose& pose);
 /// Throws perennial::InputError when the file cannot be written.
 void write_tum_file(const std::filesystem::path& path, std::span<const filter::TimedPose> poses);
 

@@ -91,6 +91,11 @@ void OdometryIntegrator::add(const sensor::WheelSpeeds& w) {
 
 void OdometryIntegrator::finish() { process_ready(true); }
 
+void OdometryIntegrator::forget_integrated() {
+  steps_.clear();
+  if (poses_.size() > 1) poses_.erase(poses_.begin(), poses_.end() - 1);
+}
+
 void OdometryIntegrator::process_ready(bool force) {
   const bool use_gyro = options_.yaw_rate_source == OdometryOptions::YawRateSource::kGyro;
   while (!pending_.empty()) {

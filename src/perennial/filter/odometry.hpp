@@ -92,6 +92,9 @@ class OdometryIntegrator {
   [[nodiscard]] const std::vector<OdometryStep>& steps() const { return steps_; }
   [[nodiscard]] const std::vector<TimedPose>& poses() const { return poses_; }
   [[nodiscard]] const OdometryReport& report() const { return report_; }
+  /// Forgets the steps and poses read so far but the last pose (the next step starts from it), so a
+  /// streaming user's memory does not grow with the drive: steps() and poses() then hold what comes next.
+  void forget_integrated();
 
  private:
   struct Rate {

@@ -31,7 +31,8 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
   const std::filesystem::path tmp = temp_path_for(path);
   std::FILE* f = std::fopen(tmp.c_str(), "wb");
   if (f == nullptr)
-    throw std::runtime_error(fmt::format("{}: cannot create temp file: {}", path.string(), std::strerror(errno)));
+    throw std::runtime_error(
+        fmt::format("{}: cannot create temp file: {}", path.string(), std::strerror(errno)));
   try {
     write(f);
     if (std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0)
@@ -48,10 +49,53 @@ void write_file_atomically(const std::filesystem::path& path, const std::functio
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
     const int err = errno;
     std::remove(tmp.c_str());
-    throw std::runtime_error(fmt::format("{}: cannot rename temp file into place: {}", path.string(),
-                                         std::strerror(err)));
+    throw std::runtime_error(
+        fmt::format("{}: cannot rename temp file into place: {}", path.string(), std::strerror(err)));
   }
   fsync_directory(path.parent_path());
+}
+
+AtomicFileWriter::AtomicFileWriter(const std::filesystem::path& path)
+    : path_(path), tmp_(temp_path_for(path)), file_(std::fopen(tmp_.c_str(), "wb")) {
+  if (file_ == nullptr)
+    throw std::runtime_error(
+        fmt::format("{}: cannot create temp file: {}", path.string(), std::strerror(errno)));
+  std::setvbuf(file_, nullptr, _IOFBF, 1 << 16);
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (file_ == nullptr) return;
+  std::fclose(file_);
+  std::remove(tmp_.c_str());
+}
+
+void AtomicFileWriter::write(std::string_view text) {
+  if (file_ == nullptr) throw std::logic_error(fmt::format("{}: written after its commit", path_.string()));
+  if (!text.empty() && std::fwrite(text.data(), 1, text.size(), file_) != text.size())
+    throw std::runtime_error(fmt::format("{}: short write: {}", path_.string(), std::strerror(errno)));
+}
+
+void AtomicFileWriter::commit() {
+  if (file_ == nullptr) throw std::logic_error(fmt::format("{}: committed twice", path_.string()));
+  std::FILE* f = file_;
+  file_ = nullptr;
+  if (std::fflush(f) != 0 || ::fsync(::fileno(f)) != 0) {
+    const int err = errno;
+    std::fclose(f);
+    std::remove(tmp_.c_str());
+    throw std::runtime_error(fmt::format("{}: cannot write: {}", path_.string(), std::strerror(err)));
+  }
+  if (std::fclose(f) != 0) {
+    std::remove(tmp_.c_str());
+    throw std::runtime_error(fmt::format("{}: cannot close: {}", path_.string(), std::strerror(errno)));
+  }
+  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
+    const int err = errno;
+    std::remove(tmp_.c_str());
+    throw std::runtime_error(
+        fmt::format("{}: cannot rename temp file into place: {}", path_.string(), std::strerror(err)));
+  }
+  fsync_directory(path_.parent_path());
 }
 
 void write_file_atomically(const std::filesystem::path& path, std::span<const unsigned char> bytes) {

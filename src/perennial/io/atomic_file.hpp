@@ -1,6 +1,7 @@
 #pragma once
 // Atomic file replacement: write a temp file beside the target, fsync it, rename it over the target and
 // fsync the directory. A crash at any point leaves either the old file or the new one, never a mix.
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 #include <span>
@@ -16,5 +17,23 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view t
 /// Lower-level form: `write` receives the open temp file (a FILE*) and may throw; only when it returns is
 /// the file made durable and renamed into place.
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::FILE*)>& write);
+
+/// The same for a file written over time (a drive's rows as they come): the temp file is made now,
+/// appended to by write(), made durable and renamed into place by commit(); destroyed uncommitted, it is
+/// removed. Errors: std::runtime_error naming the file.
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(const std::filesystem::path& path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+  void write(std::string_view text);
+  void commit();
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_, tmp_;
+  std::FILE* file_ = nullptr;
+};
 
 }  // namespace perennial::io

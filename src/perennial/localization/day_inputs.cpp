@@ -10,8 +10,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "perennial/core/car_body.hpp"
 #include "perennial/core/error.hpp"
+#include "perennial/localization/lidar_setup.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
@@ -166,22 +166,10 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
   in.read_cpu_seconds = cpu1 - cpu0;
 
   // Every revolution's occupancy vector, motion-compensated with the odometry.
-  sensor::OccupancyVectorOptions ov = options.occupancy;
-  ov.max_range_m = std::min({ov.max_range_m, recording.sensors.lidar_max_range_m, options.max_point_range_m});
-  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (core/car_body.hpp)
-    const CarBodyBox body = car_body_box(recording.vehicle.length_m, recording.vehicle.width_m,
-                                         recording.vehicle.rear_overhang_m, options.car_body_margin_m);
-    ov.ego_min_x_m = body.min_x_m;
-    ov.ego_max_x_m = body.max_x_m;
-    ov.ego_half_width_m = body.half_width_m;
-  }
-  const Eigen::Isometry3d T_car_lidar = recording.T_car_lidar.isometry();
-  const sensor::OccupancyVectorBuilder builder(ov, T_car_lidar);
-  // Only returns that can reach the height band become points (no levelling is applied here): the same
-  // occupancy vectors from a fraction of the points (bench/localization_bench.cpp measures both ways).
-  sensor::Vlp16PcapOptions pcap;
-  if (decode.band_windows)
-    pcap.decoder.laser_windows = sensor::band_range_windows(pcap.decoder.calibration, ov, T_car_lidar);
+  const LidarSetup lidar = lidar_setup(options, recording.sensors.lidar_max_range_m, recording.vehicle,
+                                       recording.T_car_lidar, decode.band_windows);
+  const sensor::OccupancyVectorBuilder& builder = lidar.builder;
+  const sensor::Vlp16PcapOptions& pcap = lidar.pcap;
   const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
   // A revolution is kept when it has returns, lies inside the odometry (to predict with) and is newer
   // than the one before (the filter cannot go back); its stamp is known from its returns' times alone.

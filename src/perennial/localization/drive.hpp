@@ -12,6 +12,7 @@
 #include "perennial/evaluation/statistics.hpp"
 #include "perennial/filter/gps_odometry_fusion.hpp"
 #include "perennial/localization/day_inputs.hpp"
+#include "perennial/localization/drive_source.hpp"
 #include "perennial/localization/localizer.hpp"
 #include "perennial/map/tile_store.hpp"
 
@@ -83,14 +84,26 @@ inline constexpr double kMaxOriginOffsetM = 0.05;
 /// Refuses, before anything is written, a drive that does not belong to the map: a map without tiles, a
 /// recording whose georeference is not the map's, a GPS path that crosses no tile (InputError naming both).
 void check_drive_belongs_to_map(const DayInputs& in, const map::TileStore& store);
+/// The same from what a drive knows of itself: the folder (named in the errors), its georeference, and
+/// whether every tenth pose of its RTK filter's path crosses a tile (std::nullopt: no filter path).
+void check_drive_belongs_to_map(const std::filesystem::path& drive, const std::optional<GeoPoint>& origin,
+                                std::optional<bool> crosses, const map::TileStore& store);
 
-/// Runs the drive. Throws InputError on unreadable input, naming the file; the map is then left as it
-/// was (tiles are only written at the end, atomically).
-DriveResult run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
-                      const DriveOptions& options);
-/// The same on a day already read and decoded (the processing time includes the inputs' own).
+/// Runs the drive of a day folder, streamed (day_stream.hpp: memory bounded by the map around the car,
+/// not by the drive), and writes trajectory.tum, errors.csv and summary.yaml into `out_dir` as it goes,
+/// put in place only at the end (drive_output_writer.hpp). Throws InputError on unreadable input, naming
+/// the file; the map is then left as it was (its new generation is only committed at the end) and no
+/// output is left.
+DriveSummary run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
+                       const std::filesystem::path& out_dir, const DriveOptions& options);
+/// The same on a day already read and decoded (the processing time includes the inputs' own); the rows
+/// are kept in the result.
 DriveResult localize_day(const DayInputs& inputs, const std::filesystem::path& map_dir,
                          const DriveOptions& options);
+/// The drive loop itself, on any source, into any sink: the map `store` (checked by the caller) updated
+/// through a tile cache and committed at the end; the summary's statistics in bounded memory.
+DriveSummary localize(DriveSource& source, map::TileStore& store, const DriveOptions& options,
+                      RecordSink& sink);
 
 /// Writes trajectory.tum, errors.csv and summary.yaml into `out_dir` (created).
 void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result);

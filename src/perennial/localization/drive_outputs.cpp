@@ -8,6 +8,7 @@
 #include "perennial/evaluation/tum.hpp"
 #include "perennial/io/atomic_file.hpp"
 #include "perennial/localization/drive.hpp"
+#include "perennial/localization/drive_output_writer.hpp"
 
 namespace perennial::localization {
 namespace {
@@ -21,30 +22,25 @@ void emit_summary(YAML::Emitter& out, const char* key, const evaluation::Summary
 
 }  // namespace
 
-void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result) {
-  std::filesystem::create_directories(out_dir);
-  std::vector<filter::TimedPose> poses;
-  poses.reserve(result.records.size());
-  for (const auto& r : result.records) poses.push_back({r.stamp, r.estimate});
-  evaluation::write_tum_file(out_dir / "trajectory.tum", poses);
-
+std::string errors_csv_header(const std::string& score_kind) {
   // The score column is named by what it is: eq. 1's matching_index or the likelihood_score.
-  std::string csv = fmt::format(
+  return fmt::format(
       "stamp_s,est_x_m,est_y_m,est_yaw_rad,true_x_m,true_y_m,true_yaw_rad,lateral_m,longitudinal_m,yaw_error_"
       "rad,{},matched,accepted,map_updated,integrity\n",
-      result.summary.score_kind);
-  for (const auto& r : result.records) {
-    const auto opt = [&](double v) { return r.truth ? fmt::format("{:.4f}", v) : std::string("nan"); };
-    csv += fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{},{}\n", r.stamp,
-                       r.estimate.x, r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0),
-                       opt(r.truth ? r.truth->y : 0), r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan",
-                       opt(r.error.lateral), opt(r.error.longitudinal),
-                       r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.score, int(r.matched),
-                       int(r.accepted), int(r.map_updated), to_string(r.state));
-  }
-  io::write_file_atomically(out_dir / "errors.csv", csv);
+      score_kind);
+}
 
-  const DriveSummary& s = result.summary;
+std::string errors_csv_row(const ScanRecord& r) {
+  const auto opt = [&](double v) { return r.truth ? fmt::format("{:.4f}", v) : std::string("nan"); };
+  return fmt::format("{:.6f},{:.4f},{:.4f},{:.6f},{},{},{},{},{},{},{:.5f},{},{},{},{}\n", r.stamp,
+                     r.estimate.x, r.estimate.y, r.estimate.yaw, opt(r.truth ? r.truth->x : 0),
+                     opt(r.truth ? r.truth->y : 0), r.truth ? fmt::format("{:.6f}", r.truth->yaw) : "nan",
+                     opt(r.error.lateral), opt(r.error.longitudinal),
+                     r.truth ? fmt::format("{:.6f}", r.error.yaw) : "nan", r.score, int(r.matched),
+                     int(r.accepted), int(r.map_updated), to_string(r.state));
+}
+
+void write_summary_yaml(const std::filesystem::path& out_dir, const DriveSummary& s) {
   YAML::Emitter out;
   out.SetDoublePrecision(6);
   out << YAML::BeginMap;
@@ -100,6 +96,50 @@ void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult
   for (const auto& w : s.warnings) out << w;
   out << YAML::EndSeq << YAML::EndMap;
   io::write_file_atomically(out_dir / "summary.yaml", std::string_view(out.c_str(), out.size()));
+}
+
+void write_drive_outputs(const std::filesystem::path& out_dir, const DriveResult& result) {
+  std::filesystem::create_directories(out_dir);
+  std::vector<filter::TimedPose> poses;
+  poses.reserve(result.records.size());
+  for (const auto& r : result.records) poses.push_back({r.stamp, r.estimate});
+  evaluation::write_tum_file(out_dir / "trajectory.tum", poses);
+  std::string csv = errors_csv_header(result.summary.score_kind);
+  for (const auto& r : result.records) csv += errors_csv_row(r);
+  io::write_file_atomically(out_dir / "errors.csv", csv);
+  write_summary_yaml(out_dir, result.summary);
+}
+
+DriveOutputWriter::DriveOutputWriter(const std::filesystem::path& out_dir, const std::string& score_kind)
+    : out_dir_(out_dir) {
+  std::error_code ec;
+  created_dir_ = std::filesystem::create_directories(out_dir, ec);
+  if (ec)
+    throw std::runtime_error(fmt::format("{}: cannot create the folder: {}", out_dir.string(), ec.message()));
+  tum_ = std::make_unique<io::AtomicFileWriter>(out_dir / "trajectory.tum");
+  csv_ = std::make_unique<io::AtomicFileWriter>(out_dir / "errors.csv");
+  csv_->write(errors_csv_header(score_kind));
+}
+
+DriveOutputWriter::~DriveOutputWriter() {
+  if (committed_) return;
+  tum_.reset();  // the temp files removed
+  csv_.reset();
+  std::error_code ec;
+  if (created_dir_ && std::filesystem::is_empty(out_dir_, ec)) std::filesystem::remove(out_dir_, ec);
+}
+
+void DriveOutputWriter::add(const ScanRecord& r) {
+  tum_->write(evaluation::tum_line({r.stamp, r.estimate}));
+  csv_->write(errors_csv_row(r));
+  ++rows_;
+}
+
+void DriveOutputWriter::commit(const DriveSummary& summary) {
+  tum_->commit();
+  csv_->commit();
+  write_summary_yaml(out_dir_, summary);
+  committed_ = true;
 }
 
 }  // namespace perennial::localization

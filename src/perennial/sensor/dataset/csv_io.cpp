@@ -45,52 +45,6 @@ std::optional<std::string> parse_row(std::string_view line, std::array<double, N
   return std::nullopt;
 }
 
-/// Reads a CSV of N numeric columns; `make` turns a row into a T or returns an error message.
-template <typename T, std::size_t N, typename Make>
-std::vector<T> read_csv(const std::filesystem::path& file, std::string_view header,
-                        const CsvReadOptions& options, CsvReadReport* report, Make make) {
-  io::require_regular_file(file, "CSV file");
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
-  std::vector<T> rows;
-  std::string line;
-  std::size_t line_no = 0;
-  bool header_seen = false;
-  double last_stamp = -INFINITY;
-  CsvReadReport local;
-  CsvReadReport& rep = report ? *report : local;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string_view text = trim(line);
-    if (text.empty() || text.front() == '#') continue;
-    if (!header_seen) {
-      if (text != header)
-        throw InputError(
-            fmt::format("{}:{}: bad header '{}', expected '{}'", file.string(), line_no, text, header));
-      header_seen = true;
-      continue;
-    }
-    std::array<double, N> values{};
-    std::optional<std::string> error = parse_row<N>(text, values);
-    T row{};
-    if (!error) error = make(values, row);
-    if (!error && !(values[0] > last_stamp))
-      error = fmt::format("timestamp {:.6f} does not increase (previous {:.6f})", values[0], last_stamp);
-    if (error) {
-      const std::string message = fmt::format("{}:{}: {}", file.string(), line_no, *error);
-      if (!options.skip_bad_rows) throw InputError(message);
-      rep.skipped.push_back(message);
-      continue;
-    }
-    last_stamp = values[0];
-    rows.push_back(row);
-  }
-  if (!header_seen)
-    throw InputError(fmt::format("{}: empty file, expected header '{}'", file.string(), header));
-  rep.rows_read = rows.size();
-  return rows;
-}
-
 /// Opens a file for writing with a large buffer; throws InputError naming it on failure.
 struct CsvWriter {
   explicit CsvWriter(const std::filesystem::path& file) : path(file), f(std::fopen(file.c_str(), "wb")) {
@@ -115,52 +69,163 @@ struct CsvWriter {
   std::FILE* f;
 };
 
+// What each file holds: its column count, header and how a row of numbers becomes a T (or an error).
+template <typename T>
+struct CsvTraits;
+
+template <>
+struct CsvTraits<WheelSpeeds> {
+  static constexpr std::size_t kColumns = 5;
+  static constexpr const char* kHeader = kWheelSpeedsHeader;
+  static std::optional<std::string> make(const std::array<double, 5>& v, WheelSpeeds& r) {
+    r = {v[0], v[1], v[2], v[3], v[4]};
+    return std::nullopt;
+  }
+};
+
+template <>
+struct CsvTraits<ImuSample> {
+  static constexpr std::size_t kColumns = 4;
+  static constexpr const char* kHeader = kImuHeader;
+  static std::optional<std::string> make(const std::array<double, 4>& v, ImuSample& r) {
+    r = {v[0], v[1], v[2], v[3]};
+    return std::nullopt;
+  }
+};
+
+template <>
+struct CsvTraits<GpsFix> {
+  static constexpr std::size_t kColumns = 8;
+  static constexpr const char* kHeader = kGpsHeader;
+  static std::optional<std::string> make(const std::array<double, 8>& v, GpsFix& r) {
+    if (v[1] < -90.0 || v[1] > 90.0) return fmt::format("latitude {} out of [-90, 90]", v[1]);
+    if (v[2] < -180.0 || v[2] > 180.0) return fmt::format("longitude {} out of [-180, 180]", v[2]);
+    if (v[4] < 0.0 || v[5] < 0.0 || v[6] < 0.0) return std::string("negative sigma");
+    const double q = v[7];
+    if (q != 0.0 && q != 1.0 && q != 2.0 && q != 4.0 && q != 5.0)
+      return fmt::format(
+          "quality {} is not one of 0 (none), 1 (single), 2 (dgps), 4 (rtk fixed), 5 (rtk float)", q);
+    r = {v[0], v[1], v[2], v[3], v[4], v[5], v[6], static_cast<GpsFix::Quality>(static_cast<int>(q))};
+    return std::nullopt;
+  }
+};
+
+template <>
+struct CsvTraits<TruePose> {
+  static constexpr std::size_t kColumns = 7;
+  static constexpr const char* kHeader = kTruePoseHeader;
+  static std::optional<std::string> make(const std::array<double, 7>& v, TruePose& r) {
+    r = {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
+    return std::nullopt;
+  }
+};
+
+template <typename T>
+std::vector<T> read_all(const std::filesystem::path& file, const CsvReadOptions& options,
+                        CsvReadReport* report) {
+  CsvStream<T> stream(file, options);
+  std::vector<T> rows;
+  while (std::optional<T> row = stream.next()) rows.push_back(*row);
+  if (report != nullptr) *report = stream.report();
+  return rows;
+}
+
 }  // namespace
+
+template <typename T>
+struct CsvStream<T>::State {
+  std::filesystem::path file;
+  CsvReadOptions options;
+  std::ifstream in;
+  std::string line;
+  std::size_t line_no = 0;
+  double last_stamp = -INFINITY;
+  CsvReadReport report;
+};
+
+template <typename T>
+CsvStream<T>::CsvStream(const std::filesystem::path& file, const CsvReadOptions& options)
+    : state_(std::make_unique<State>()) {
+  State& s = *state_;
+  s.file = file;
+  s.options = options;
+  io::require_regular_file(file, "CSV file");
+  s.in.open(file, std::ios::binary);
+  if (!s.in) throw InputError(fmt::format("{}: cannot open for reading", file.string()));
+  while (std::getline(s.in, s.line)) {  // the first line that is not a comment is the header
+    ++s.line_no;
+    const std::string_view text = trim(s.line);
+    if (text.empty() || text.front() == '#') continue;
+    if (text != CsvTraits<T>::kHeader)
+      throw InputError(fmt::format("{}:{}: bad header '{}', expected '{}'", file.string(), s.line_no, text,
+                                   CsvTraits<T>::kHeader));
+    return;
+  }
+  throw InputError(fmt::format("{}: empty file, expected header '{}'", file.string(), CsvTraits<T>::kHeader));
+}
+
+template <typename T>
+CsvStream<T>::~CsvStream() = default;
+template <typename T>
+CsvStream<T>::CsvStream(CsvStream&&) noexcept = default;
+template <typename T>
+CsvStream<T>& CsvStream<T>::operator=(CsvStream&&) noexcept = default;
+
+template <typename T>
+const CsvReadReport& CsvStream<T>::report() const {
+  return state_->report;
+}
+
+template <typename T>
+std::optional<T> CsvStream<T>::next() {
+  State& s = *state_;
+  constexpr std::size_t N = CsvTraits<T>::kColumns;
+  while (std::getline(s.in, s.line)) {
+    ++s.line_no;
+    const std::string_view text = trim(s.line);
+    if (text.empty() || text.front() == '#') continue;
+    std::array<double, N> values{};
+    std::optional<std::string> error = parse_row<N>(text, values);
+    T row{};
+    if (!error) error = CsvTraits<T>::make(values, row);
+    if (!error && !(values[0] > s.last_stamp))
+      error = fmt::format("timestamp {:.6f} does not increase (previous {:.6f})", values[0], s.last_stamp);
+    if (error) {
+      const std::string message = fmt::format("{}:{}: {}", s.file.string(), s.line_no, *error);
+      if (!s.options.skip_bad_rows) throw InputError(message);
+      s.report.skipped.push_back(message);
+      continue;
+    }
+    s.last_stamp = values[0];
+    ++s.report.rows_read;
+    return row;
+  }
+  return std::nullopt;
+}
+
+template class CsvStream<WheelSpeeds>;
+template class CsvStream<ImuSample>;
+template class CsvStream<GpsFix>;
+template class CsvStream<TruePose>;
 
 std::vector<WheelSpeeds> read_wheel_speeds_csv(const std::filesystem::path& file,
                                                const CsvReadOptions& options, CsvReadReport* report) {
-  return read_csv<WheelSpeeds, 5>(
-      file, kWheelSpeedsHeader, options, report,
-      [](const std::array<double, 5>& v, WheelSpeeds& r) -> std::optional<std::string> {
-        r = {v[0], v[1], v[2], v[3], v[4]};
-        return std::nullopt;
-      });
+  return read_all<WheelSpeeds>(file, options, report);
 }
 
 std::vector<ImuSample> read_imu_csv(const std::filesystem::path& file, const CsvReadOptions& options,
                                     CsvReadReport* report) {
-  return read_csv<ImuSample, 4>(
-      file, kImuHeader, options, report,
-      [](const std::array<double, 4>& v, ImuSample& r) -> std::optional<std::string> {
-        r = {v[0], v[1], v[2], v[3]};
-        return std::nullopt;
-      });
+  return read_all<ImuSample>(file, options, report);
 }
 
 std::vector<GpsFix> read_gps_csv(const std::filesystem::path& file, const CsvReadOptions& options,
                                  CsvReadReport* report) {
-  return read_csv<GpsFix, 8>(
-      file, kGpsHeader, options, report,
-      [](const std::array<double, 8>& v, GpsFix& r) -> std::optional<std::string> {
-        if (v[1] < -90.0 || v[1] > 90.0) return fmt::format("latitude {} out of [-90, 90]", v[1]);
-        if (v[2] < -180.0 || v[2] > 180.0) return fmt::format("longitude {} out of [-180, 180]", v[2]);
-        if (v[4] < 0.0 || v[5] < 0.0 || v[6] < 0.0) return std::string("negative sigma");
-        const double q = v[7];
-        if (q != 0.0 && q != 1.0 && q != 2.0 && q != 4.0 && q != 5.0)
-          return fmt::format(
-              "quality {} is not one of 0 (none), 1 (single), 2 (dgps), 4 (rtk fixed), 5 (rtk float)", q);
-        r = {v[0], v[1], v[2], v[3], v[4], v[5], v[6], static_cast<GpsFix::Quality>(static_cast<int>(q))};
-        return std::nullopt;
-      });
+  return read_all<GpsFix>(file, options, report);
 }
 
 std::vector<TruePose> read_true_pose_csv(const std::filesystem::path& file, const CsvReadOptions& options,
                                          CsvReadReport* report) {
-  return read_csv<TruePose, 7>(file, kTruePoseHeader, options, report,
-                               [](const std::array<double, 7>& v, TruePose& r) -> std::optional<std::string> {
-                                 r = {v[0], v[1], v[2], v[3], v[4], v[5], v[6]};
-                                 return std::nullopt;
-                               });
+  return read_all<TruePose>(file, options, report);
 }
 
 void write_wheel_speeds_csv(const std::filesystem::path& file, const std::vector<WheelSpeeds>& rows) {

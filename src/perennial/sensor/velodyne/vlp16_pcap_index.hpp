@@ -10,6 +10,7 @@
 
 #include "perennial/sensor/velodyne/lidar_point.hpp"
 #include "perennial/sensor/velodyne/vlp16_decoder.hpp"
+#include "perennial/sensor/velodyne/vlp16_packet_file.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
 namespace perennial::sensor {
@@ -21,7 +22,6 @@ class Vlp16PcapIndex {
   /// A file whose records cannot be found again (pcapng, or records libpcap cut to the snap length) is
   /// read a second time with points, and those are kept instead (on_demand() is then false).
   explicit Vlp16PcapIndex(const std::filesystem::path& file, const Vlp16PcapOptions& options = {});
-  ~Vlp16PcapIndex();
   Vlp16PcapIndex(const Vlp16PcapIndex&) = delete;
   Vlp16PcapIndex& operator=(const Vlp16PcapIndex&) = delete;
 
@@ -38,23 +38,15 @@ class Vlp16PcapIndex {
   [[nodiscard]] const Vlp16PcapStats& stats() const { return stats_; }
   /// true: points are decoded from the file on each revolution() call; false: they were decoded at
   /// construction and are kept.
-  [[nodiscard]] bool on_demand() const { return fd_ >= 0; }
+  [[nodiscard]] bool on_demand() const { return file_reader_.is_open(); }
   [[nodiscard]] const std::filesystem::path& file() const { return file_; }
 
  private:
   std::filesystem::path file_;
-  Vlp16Decoder decoder_;
   Vlp16PcapStats stats_;
   std::vector<LidarRevolution> sweeps_;  // without points (with them when not on demand)
   std::vector<Vlp16PacketRef> packets_;  // every decoded data packet
-  int fd_ = -1;                          // the file, read with pread (-1: not on demand)
-  /// Reads packets [first, end) in one pread into `buffer`; false when the file is shorter now.
-  bool read_packets(std::size_t first, std::size_t end, std::vector<std::uint8_t>& buffer) const;
-  /// Packet i in `buffer`, which holds the packets from `first` on (read_packets).
-  [[nodiscard]] std::span<const std::uint8_t> payload_in(const std::vector<std::uint8_t>& buffer,
-                                                         std::size_t first, std::size_t i) const;
-  /// The payload passes the decoder's checks and carries packet i's timestamp.
-  [[nodiscard]] bool same_packet(std::span<const std::uint8_t> payload, std::size_t i) const;
+  Vlp16PacketFile file_reader_;          // the packets read again (closed: not on demand)
 };
 
 }  // namespace perennial::sensor

@@ -33,6 +33,15 @@ const Vlp16PcapStats& Vlp16PcapReader::stats() const {
   return stats_;
 }
 
+void Vlp16PcapReader::forget_packets_before(std::size_t first) {
+  if (first <= packets_first_) return;
+  const std::size_t n = std::min(first - packets_first_, packets_.size());
+  packets_.erase(packets_.begin(), packets_.begin() + static_cast<std::ptrdiff_t>(n));
+  packets_first_ += n;
+  // The table was sized for the whole file (constructor): a window of it needs a sweep's worth.
+  if (packets_.capacity() > 4 * packets_.size() + 1024) packets_.shrink_to_fit();
+}
+
 bool Vlp16PcapReader::read_packet() {
   for (;;) {
     const std::optional<UdpDatagram> d = udp_.next();

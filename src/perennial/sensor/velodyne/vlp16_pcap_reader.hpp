@@ -43,6 +43,10 @@ class Vlp16PcapReader {
   [[nodiscard]] const std::vector<Vlp16PacketRef>& packets() const { return packets_; }
   /// The same, moved out (the reader keeps none).
   [[nodiscard]] std::vector<Vlp16PacketRef> take_packets() { return std::move(packets_); }
+  /// Forgets the packets before number `first` (a streaming user is done with them): packets() then
+  /// starts at packet packets_first().
+  void forget_packets_before(std::size_t first);
+  [[nodiscard]] std::size_t packets_first() const { return packets_first_; }
 
  private:
   bool read_packet();  // false at end of file
@@ -56,6 +60,7 @@ class Vlp16PcapReader {
   std::size_t revolutions_ = 0;
   std::vector<LidarRevolution> ready_;
   std::vector<Vlp16PacketRef> packets_;
+  std::size_t packets_first_ = 0;  // the number of packets_[0]
   std::size_t ready_next_ = 0;
   bool finished_ = false;
 };

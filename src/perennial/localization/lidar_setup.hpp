@@ -1,0 +1,22 @@
+#pragma once
+// How a drive's revolutions become occupancy vectors: the builder (height band, range, the car's own body
+// dropped) and the pcap decoding that makes points only of returns that can reach the band. Shared by the
+// day read up front (day_inputs.cpp) and the day streamed (day_stream.cpp).
+#include "perennial/localization/localizer_options.hpp"
+#include "perennial/sensor/dataset/day_dataset.hpp"
+#include "perennial/sensor/occupancy_vector_builder.hpp"
+#include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
+
+namespace perennial::localization {
+
+struct LidarSetup {
+  sensor::OccupancyVectorBuilder builder;
+  sensor::Vlp16PcapOptions pcap;
+};
+
+/// band_windows: see DecodeOptions::band_windows.
+LidarSetup lidar_setup(const LocalizerOptions& options, double lidar_max_range_m,
+                       const sensor::VehicleGeometry& vehicle, const sensor::Extrinsics& T_car_lidar,
+                       bool band_windows);
+
+}  // namespace perennial::localization
