@@ -299,8 +299,9 @@ std::optional<Pose2> DayStream::truth_at(double t) {
 }
 
 double DayStream::progress(double stamp) const {
+  // dataset.yaml's times: the last scan is not known before the end (clamped: they may be approximate).
   const double span = day_.end_time_unix_s - day_.start_time_unix_s;
-  return (stamp - day_.start_time_unix_s) / std::max(span, 1e-9);
+  return std::clamp((stamp - day_.start_time_unix_s) / std::max(span, 1e-9), 0.0, 1.0);
 }
 
 void DayStream::finish(DriveSummary& s) {
