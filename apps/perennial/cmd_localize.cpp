@@ -86,21 +86,19 @@ void run_day(LocalizeArgs& a) {
   fmt::print("wrote {}/trajectory.tum, errors.csv, summary.yaml\n", a.out);
 }
 
-/// A ROS bag or MCAP file: the streams found by type, decoded once; the local frame is the map's (its
-/// georeference turns the GNSS fixes into map coordinates).
+/// A ROS bag or MCAP file: the streams found by type, decoded once (the LiDAR's as the drive goes); the local
+/// frame is the map's (its georeference turns the GNSS fixes into map coordinates).
 void run_recording(LocalizeArgs& a) {
   namespace rec = sensor::recording;
   rec::RecordingOptions ro = a.recording.resolved();
   ro.origin = map::read_map_metadata(std::filesystem::path(a.map_dir) / "map.yaml").georeference.origin();
   Progress progress(fmt::format("localize {} ({})", a.dataset, a.update));
   const rec::DriveRecording recording = rec::open_drive_recording(a.dataset, ro);
-  const localization::DayInputs in =
-      localization::load_drive_inputs(recording, a.options.localizer, a.options.ground_truth);
   a.options.progress = [&](double f) { progress.update(f); };
-  const localization::DriveResult r = localization::localize_day(in, a.map_dir, a.options);
+  // The revolutions read as the drive goes, the rows written as they come (the other streams up front).
+  const localization::DriveSummary s = localization::run_drive(recording, a.map_dir, a.out, a.options);
   progress.done();
-  localization::write_drive_outputs(a.out, r);
-  print_summary(r.summary, in.truth.has_value());
+  print_summary(s, s.truth_source != "none");
   const auto& u = recording.streams_used;
   fmt::print("{}: lidar {}, odometry {}, imu {}, gnss {}{}\n", recording.format, u.lidar, u.odometry,
              u.imu.empty() ? "-" : u.imu, u.gnss.empty() ? "-" : u.gnss,

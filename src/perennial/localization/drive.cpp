@@ -15,6 +15,7 @@
 #include "perennial/localization/day_inputs.hpp"
 #include "perennial/localization/day_stream.hpp"
 #include "perennial/localization/drive_output_writer.hpp"
+#include "perennial/localization/recording_stream.hpp"
 #include "perennial/map/tile_store.hpp"
 
 namespace perennial::localization {
@@ -281,6 +282,19 @@ DriveSummary run_drive(const std::filesystem::path& map_dir, const std::filesyst
   DriveOutputWriter out(out_dir, matching::score_name(options.localizer.matcher_kind));
   const DriveSummary summary = localize(source, store, options, out);
   out.commit(summary);  // after the map's commit, as write_drive_outputs() after localize_day()
+  return summary;
+}
+
+DriveSummary run_drive(const sensor::recording::DriveRecording& recording,
+                       const std::filesystem::path& map_dir, const std::filesystem::path& out_dir,
+                       const DriveOptions& options) {
+  options.localizer.validate();
+  RecordingStream source(recording, options.localizer, options.ground_truth);
+  map::TileStore store = map::TileStore::open(map_dir);
+  check_drive_belongs_to_map(source.inputs(), store);
+  DriveOutputWriter out(out_dir, matching::score_name(options.localizer.matcher_kind));
+  const DriveSummary summary = localize(source, store, options, out);
+  out.commit(summary);
   return summary;
 }
 

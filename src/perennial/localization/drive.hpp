@@ -96,6 +96,11 @@ void check_drive_belongs_to_map(const std::filesystem::path& drive, const std::o
 /// output is left.
 DriveSummary run_drive(const std::filesystem::path& map_dir, const std::filesystem::path& day_dir,
                        const std::filesystem::path& out_dir, const DriveOptions& options);
+/// The same for a message recording (ROS bag, MCAP), which must outlive the call: its streams read up
+/// front, its revolutions as the drive goes (recording_stream.hpp).
+DriveSummary run_drive(const sensor::recording::DriveRecording& recording,
+                       const std::filesystem::path& map_dir, const std::filesystem::path& out_dir,
+                       const DriveOptions& options);
 /// The same on a day already read and decoded (the processing time includes the inputs' own); the rows
 /// are kept in the result.
 DriveResult localize_day(const DayInputs& inputs, const std::filesystem::path& map_dir,
