@@ -107,7 +107,14 @@ void DayStream::first_pass(const LocalizerOptions& options, const map::TileStore
   OdometryFeed::Chunk chunk;
   bool any_step = false;
   double t_end = 0.0;
+  filter::TrajectoryWindow odometry;  // its poses checked as load_drive_inputs()'s Trajectory does
+  const auto check = [&](const filter::TimedPose& p) {
+    odometry.push(p);
+    odometry.forget_before(p.stamp);
+  };
   while (feed.read(chunk)) {
+    if (chunk.first) check(*chunk.first);
+    for (const filter::TimedPose& p : chunk.ends) check(p);
     if (chunk.first) {
       t_begin_ = chunk.first->stamp;
       if (gps) {
