@@ -10,8 +10,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "perennial/core/car_body.hpp"
 #include "perennial/core/error.hpp"
+#include "perennial/localization/lidar_setup.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
@@ -121,7 +121,7 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
   // Odometry (prediction) and the odometry+RTK filter (ground truth of a real drive, initial pose).
   filter::OdometryResult odo = filter::integrate_odometry(rec.wheel_speeds, rec.imu, options.odometry);
   if (odo.steps.empty()) throw InputError(fmt::format("{}: odometry is empty", where));
-  const filter::Trajectory odom_trajectory(odo.poses);
+  filter::Trajectory odom_trajectory(odo.poses);  // not const: a streamed drive takes it
   for (const auto& g : odo.report.wheel_gaps)
     in.warnings.push_back(
         fmt::format("wheel speeds: gap of {:.2f} s at t={:.3f}: integrated across", g.duration(), g.start));
@@ -166,22 +166,10 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
   in.read_cpu_seconds = cpu1 - cpu0;
 
   // Every revolution's occupancy vector, motion-compensated with the odometry.
-  sensor::OccupancyVectorOptions ov = options.occupancy;
-  ov.max_range_m = std::min({ov.max_range_m, recording.sensors.lidar_max_range_m, options.max_point_range_m});
-  if (ov.ego_max_x_m <= ov.ego_min_x_m) {  // drop returns from the car's own body (core/car_body.hpp)
-    const CarBodyBox body = car_body_box(recording.vehicle.length_m, recording.vehicle.width_m,
-                                         recording.vehicle.rear_overhang_m, options.car_body_margin_m);
-    ov.ego_min_x_m = body.min_x_m;
-    ov.ego_max_x_m = body.max_x_m;
-    ov.ego_half_width_m = body.half_width_m;
-  }
-  const Eigen::Isometry3d T_car_lidar = recording.T_car_lidar.isometry();
-  const sensor::OccupancyVectorBuilder builder(ov, T_car_lidar);
-  // Only returns that can reach the height band become points (no levelling is applied here): the same
-  // occupancy vectors from a fraction of the points (bench/localization_bench.cpp measures both ways).
-  sensor::Vlp16PcapOptions pcap;
-  if (decode.band_windows)
-    pcap.decoder.laser_windows = sensor::band_range_windows(pcap.decoder.calibration, ov, T_car_lidar);
+  const LidarSetup lidar = lidar_setup(options, recording.sensors.lidar_max_range_m, recording.vehicle,
+                                       recording.T_car_lidar, decode.band_windows);
+  const sensor::OccupancyVectorBuilder& builder = lidar.builder;
+  const sensor::Vlp16PcapOptions& pcap = lidar.pcap;
   const double t_begin = odo.steps.front().stamp0, t_end = odo.steps.back().stamp1;
   // A revolution is kept when it has returns, lies inside the odometry (to predict with) and is newer
   // than the one before (the filter cannot go back); its stamp is known from its returns' times alone.
@@ -195,6 +183,11 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
     return true;
   };
   double previous = -std::numeric_limits<double>::infinity();
+  if (!decode.read_lidar) {
+    in.odometry_poses = std::make_shared<const filter::Trajectory>(std::move(odom_trajectory));
+    in.odometry = std::move(odo.steps);
+    return in;  // the drive reads the revolutions, and their warnings and counters are its own
+  }
   if (decode.on_demand && recording.pcap) {
     auto source = std::make_shared<OnDemand>(*recording.pcap, pcap, builder, odom_trajectory);
     std::vector<double> stamps;
