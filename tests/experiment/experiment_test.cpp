@@ -68,6 +68,13 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
     EXPECT_TRUE(fs::exists(report / src)) << src;
   }
   EXPECT_NE(r.output.find("time taken"), std::string::npos);
+  // Long work says what it does and how long is left, from the days' own pace: nothing left after the last.
+  EXPECT_NE(r.output.find("building the day-1 map from"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("simulated day-02 (2/2)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(" s left]"), std::string::npos) << r.output;
+  const std::size_t last_day = r.output.find("day  2/2");
+  ASSERT_NE(last_day, std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("~0 s left]", last_day), std::string::npos) << r.output;
   // The day-1 map is built from the drive by default (the chain on RTK-GPS, paper section IV).
   EXPECT_NE(r.output.find("built the day-1 map (chain poses)"), std::string::npos) << r.output;
   EXPECT_NE(page.find("scan-to-scan chain relaxed onto RTK-GPS"), std::string::npos);
