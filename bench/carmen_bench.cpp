@@ -93,6 +93,18 @@ void set_option(lz::LocalizerOptions& o, const std::string& kv) {
     o.fault_min_gap_m = v;
   else if (k == "fault_min_gap_rad")
     o.fault_min_gap_rad = v;
+  else if (k == "freeze_min_step_m")
+    o.freeze_min_step_m = v;
+  else if (k == "freeze_min_turn_rad")
+    o.freeze_min_turn_rad = v;
+  else if (k == "freeze_step_sigma_m")
+    o.freeze_step_sigma_m = v;
+  else if (k == "freeze_step_sigma_rad")
+    o.freeze_step_sigma_rad = v;
+  else if (k == "freeze_max_s")
+    o.freeze_max_s = v;
+  else if (k == "velocity_window_scans")
+    o.velocity_window_scans = static_cast<std::size_t>(v);
   else if (k == "converged_step_m")
     l.converged_step_m = v;
   else if (k == "converged_step_rad")
@@ -164,7 +176,7 @@ double percentile(std::vector<double> v, double q) {
 
 struct Row {
   std::string log;
-  std::size_t scans = 0, accepted = 0, searches = 0, faults = 0, freezes = 0;
+  std::size_t scans = 0, accepted = 0, searches = 0, faults = 0, freezes = 0, freezes_seen = 0;
   ev::RelationEvaluation rel;
   lz::ReferenceComparison ref;
   double p50 = 0, mean = 0, p99 = 0, start_ms = 0;
@@ -201,13 +213,13 @@ Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& 
       const auto k = p.reference.find(t, 1e-3);
       fmt::print(
           "{} {:.3f}: odometry ds {:.3f} dyaw {:.3f} | estimate {:.3f} {:.3f} {:.3f} | reference {} | "
-          "accepted {} score {:.3f} | gate refusals {} faults {} searches {}\n",
+          "accepted {} score {:.3f} | gate refusals {} faults {} freezes {} searches {}\n",
           name, t, inc.ds, inc.dyaw, out.estimate.x, out.estimate.y, out.estimate.yaw,
           k ? fmt::format("{:.3f} {:.3f} {:.3f}", p.reference[*k].pose.x, p.reference[*k].pose.y,
                           p.reference[*k].pose.yaw)
             : "-",
           out.accepted, out.score, loc.counters().rejected_gate, loc.counters().odometry_faults,
-          loc.matcher_searches());
+          loc.counters().odometry_freezes, loc.matcher_searches());
     }
     previous = scan.stamp;
     lz::ScanRecord r;
@@ -218,6 +230,7 @@ Row run(const Prepared& p, const std::string& name, const lz::LocalizerOptions& 
   row.scans = loc.counters().scans;
   row.accepted = loc.counters().accepted;
   row.faults = loc.counters().odometry_faults;
+  row.freezes_seen = loc.counters().odometry_freezes;
   row.searches = loc.matcher_searches();
   row.p50 = percentile(ms, 0.5);
   row.p99 = percentile(ms, 0.99);
@@ -330,7 +343,8 @@ int main(int argc, char** argv) try {
   fmt::print(
       "| log | relations error (m) | rot (deg) | max to ref (m) | CPU ms/scan p50 / mean / p99 | start (ms) "
       "| "
-      "searches | odometry faults | LaMa error (m) | LaMa CPU p50 / mean | CPU vs LaMa p50 / mean |\n");
+      "searches | odometry faults / freezes seen | LaMa error (m) | LaMa CPU p50 / mean | CPU vs LaMa p50 / "
+      "mean |\n");
   fmt::print("|---|---|---|---|---|---|---|---|---|---|---|\n");
   for (const Row& r : rows) {
     const auto it = kLama.find(r.log);
@@ -340,9 +354,10 @@ int main(int argc, char** argv) try {
                                         it->second.mean, it->second.std, it->second.p50, it->second.cpu_mean,
                                         r.p50 / it->second.p50, r.mean / it->second.cpu_mean);
     fmt::print(
-        "| {} | {:.4f} +- {:.4f} | {:.3f} | {:.3f} | {:.3f} / {:.3f} / {:.3f} | {:.1f} | {} | {}{} | {} |\n",
+        "| {} | {:.4f} +- {:.4f} | {:.3f} | {:.3f} | {:.3f} / {:.3f} / {:.3f} | {:.1f} | {} | {} / {}{} | {} "
+        "|\n",
         r.log, r.rel.translation_m.mean, r.rel.translation_m.std, r.rel.rotation_deg.mean,
-        r.ref.position_m.max, r.p50, r.mean, r.p99, r.start_ms, r.searches, r.faults,
+        r.ref.position_m.max, r.p50, r.mean, r.p99, r.start_ms, r.searches, r.faults, r.freezes_seen,
         freeze_every > 0 ? fmt::format(" ({} freezes)", r.freezes) : "", peer);
   }
   return 0;

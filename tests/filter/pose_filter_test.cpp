@@ -131,6 +131,22 @@ TEST(FilterPose, CovarianceGrowsWithoutUpdates) {
   EXPECT_NEAR(filter.pose_covariance()(0, 0), x_var, 1e-12);
 }
 
+TEST(FilterPose, PoseNoiseWidensThePoseOnly) {
+  PoseFilter f;
+  f.initialize(Pose2{1.0, 2.0, 0.3}, Eigen::Vector3d(0.01, 0.02, 0.001).asDiagonal());
+  const PoseFilter::Covariance before = f.covariance();
+  f.add_pose_noise(Eigen::Vector3d(0.04, 0.04, 0.0025).asDiagonal());
+  EXPECT_NEAR(f.pose_covariance()(0, 0), 0.05, 1e-12);
+  EXPECT_NEAR(f.pose_covariance()(1, 1), 0.06, 1e-12);
+  EXPECT_NEAR(f.pose_covariance()(2, 2), 0.0035, 1e-12);
+  const Eigen::Matrix2d kb = f.covariance().bottomRightCorner<2, 2>();  // k and b: unchanged
+  EXPECT_TRUE(kb == before.bottomRightCorner(2, 2));
+  EXPECT_EQ(f.pose().x, 1.0);
+  EXPECT_THROW(f.add_pose_noise(Eigen::Vector3d(-0.01, 0.0, 0.0).asDiagonal()), InputError);
+  PoseFilter uninitialized;
+  EXPECT_THROW(uninitialized.add_pose_noise(Eigen::Matrix3d::Zero()), OptionsError);
+}
+
 TEST(FilterPose, GateRejectsAnOutlierAndKeepsTheState) {
   PoseFilterOptions options;
   options.gate_probability = 0.99;

@@ -10,9 +10,11 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <numbers>
 #include <sstream>
 
 #include "../cli/run_cli.hpp"
+#include "../map/test_map_dir.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/relations.hpp"
 #include "perennial/filter/trajectory.hpp"
@@ -354,6 +356,90 @@ TEST(CarmenLocalizeRealTest, InjectedOdometryFreezesAreSurvived) {
     EXPECT_LT(r.reference.position_m.max, 0.5) << name;
     EXPECT_GT(r.counters.odometry_faults, 0u) << name;
   }
+}
+
+/// A straight corridor 2 m wide along x, no end within the scans' 25 m: no scan says where along it the
+/// robot is. One FLASER line per pose (180 beams, exact odometry), and the poses as `t x y theta`.
+struct CorridorLog {
+  std::string text;
+  std::string poses;
+  std::vector<Pose2> truth;
+  std::vector<double> stamps;
+};
+
+CorridorLog corridor_log(const std::vector<double>& steps, double dt, double x0) {
+  CorridorLog c;
+  Pose2 p{x0, 0.0, 0.0};
+  for (std::size_t k = 0; k <= steps.size(); ++k) {
+    const double t = 100.0 + dt * static_cast<double>(k);
+    std::string line = "FLASER 180";
+    for (int i = 0; i < 180; ++i) {
+      const double a = p.yaw - std::numbers::pi / 2.0 + i * std::numbers::pi / 180.0;
+      const double sa = std::sin(a);
+      const double r = sa > 1e-9 ? (1.0 - p.y) / sa : sa < -1e-9 ? (-1.0 - p.y) / sa : 0.0;
+      line += fmt::format(" {:.4f}", r > 25.0 ? 0.0 : r);  // 0: no return (dropped)
+    }
+    line += fmt::format(" {0:.6f} {1:.6f} {2:.6f} {0:.6f} {1:.6f} {2:.6f} {3:.6f} nohost 0\n", p.x, p.y,
+                        p.yaw, t);
+    c.text += line;
+    c.poses += fmt::format("{:.6f} {:.6f} {:.6f} {:.6f}\n", t, p.x, p.y, p.yaw);
+    c.truth.push_back(p);
+    c.stamps.push_back(t);
+    if (k < steps.size()) p.x += steps[k];
+  }
+  return c;
+}
+
+/// Issue #16 in a corridor: the odometry freezes while the robot drives on. The scans cannot see the
+/// motion along the corridor, so only a motion model carries the estimate through the freeze (standing
+/// still with the odometry, it fell behind by the whole freeze, up to 0.9 m here), and the release, which
+/// holds the freeze's motion, must not be added to what was followed. A robot that really stops (slowing
+/// down first, as robots do) must not be carried on.
+TEST(CarmenLocalizeTest, FrozenOdometryInACorridorIsFollowedAndCountedOnce) {
+  std::vector<double> steps;
+  for (int i = 0; i < 150; ++i) steps.push_back(0.15 + 0.02 * std::sin(0.1 * i));  // ~0.75 m/s at 5 Hz
+  for (int i = 1; i <= 8; ++i) steps.push_back(0.15 * (1.0 - i / 8.0));            // slowing to a stop
+  for (int i = 0; i < 26; ++i) steps.push_back(0.0);                               // 5 s standing
+  for (int i = 0; i < 40; ++i) steps.push_back(0.15);
+  const CorridorLog c = corridor_log(steps, 0.2, 0.0);
+  testing::TempDir dir{"carmen_corridor"};
+  {
+    // The map from a drive 10 m either side of that one (the walls' ends would be something to see).
+    const CorridorLog m = corridor_log(std::vector<double>(600, 0.1), 0.2, -10.0);
+    std::ofstream f(dir.path / "poses.txt");
+    f << m.poses;
+    f.close();
+    std::istringstream text(m.text);
+    mapping::BuildMapOptions bo;
+    bo.grid.resolution_m = 0.05;
+    bo.poses = dir.path / "poses.txt";
+    (void)mapping::build_map_from_carmen(mapping::read_carmen_log(text, "map.clf"), dir.path / "map", bo);
+  }
+  std::istringstream text(c.text);
+  const mapping::CarmenLog log = mapping::read_carmen_log(text, "corridor.clf");
+
+  LocalizerOptions base;
+  base.matcher_kind = matching::MatcherKind::kLikelihoodField;
+  const LocalizerOptions lo = carmen_localizer_options(base);
+  CarmenInputs in = carmen_inputs_from_log(log, "corridor.clf", lo);
+  ASSERT_EQ(in.day.scans.size(), c.truth.size());
+  // Freezes of 2-6 scans every 25 from scan 12: 8 while driving, one in the stand (no effect).
+  ASSERT_EQ(freeze_odometry(in.day.odometry, 25, 3), 9u);
+  DriveOptions d;
+  d.localizer = lo;
+  d.initial_pose = filter::TimedPose{in.day.scans[0].stamp, c.truth[0]};
+  const DriveResult r = localize_day(in.day, dir.path / "map", d);
+  ASSERT_EQ(r.records.size(), c.truth.size());
+  double worst = 0.0, worst_in_stop = 0.0;
+  for (std::size_t i = 0; i < r.records.size(); ++i) {
+    const double e =
+        std::hypot(r.records[i].estimate.x - c.truth[i].x, r.records[i].estimate.y - c.truth[i].y);
+    worst = std::max(worst, e);
+    if (i >= 150 && i < 185) worst_in_stop = std::max(worst_in_stop, e);
+  }
+  EXPECT_GE(r.summary.counters.odometry_freezes, 5u);
+  EXPECT_LT(worst, 0.15);  // without the motion model through the freezes: 0.9 m
+  EXPECT_LT(worst_in_stop, 0.05);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 // on the cells from before it).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <functional>
 
 #include "../cli/simulated_truth_map.hpp"
 #include "../map/test_map_dir.hpp"
@@ -96,6 +98,22 @@ TEST(Localizer, RejectsANegativeSubMapReuse) {
   EXPECT_THROW(localization::Localizer(cache, o, Pose2{}, 0.0), OptionsError);
   o.submap_reuse_m = 0.0;
   EXPECT_NO_THROW(localization::Localizer(cache, o, Pose2{}, 0.0));
+}
+
+TEST(Localizer, RejectsFreezeOptionsOutOfRange) {
+  const auto refused = [](const std::function<void(localization::LocalizerOptions&)>& set) {
+    localization::LocalizerOptions o;
+    set(o);
+    return [o] { o.validate(); };
+  };
+  EXPECT_THROW(refused([](auto& o) { o.freeze_min_step_m = 0.0; })(), OptionsError);
+  EXPECT_THROW(refused([](auto& o) { o.freeze_min_turn_rad = -1.0; })(), OptionsError);
+  EXPECT_THROW(refused([](auto& o) { o.freeze_step_sigma_m = -0.01; })(), OptionsError);
+  EXPECT_THROW(refused([](auto& o) { o.freeze_step_sigma_rad = std::nan(""); })(), OptionsError);
+  EXPECT_THROW(refused([](auto& o) { o.freeze_max_s = 0.0; })(), OptionsError);
+  EXPECT_THROW(refused([](auto& o) { o.velocity_window_scans = 0; })(), OptionsError);
+  EXPECT_THROW(refused([](auto& o) { o.fault_margin = -0.1; })(), OptionsError);
+  EXPECT_NO_THROW(refused([](auto& o) { o.freeze_step_sigma_m = 0.0; })());
 }
 
 }  // namespace

@@ -104,6 +104,13 @@ void PoseFilter::predict(double ds_measured, double dyaw_measured, double dt) {
   P_ = 0.5 * (P_ + P_.transpose());
 }
 
+void PoseFilter::add_pose_noise(const Eigen::Matrix3d& q) {
+  require_initialized("add_pose_noise");
+  if (!q.allFinite() || q.diagonal().minCoeff() < 0.0)
+    throw InputError("pose filter: pose noise must be finite with a non-negative diagonal");
+  P_.topLeftCorner<3, 3>() += 0.5 * (q + q.transpose());
+}
+
 template <int N>
 UpdateResult<N> PoseFilter::update(const Eigen::Matrix<double, N, 1>& innovation,
                                    const Eigen::Matrix<double, N, kStateSize>& H,

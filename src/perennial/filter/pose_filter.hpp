@@ -70,6 +70,9 @@ class PoseFilter {
 
   /// Odometry prediction over one step: measured distance ds [m], heading change dyaw [rad], duration dt [s].
   void predict(double ds, double dyaw, double dt);
+  /// Widens the pose's covariance by `q` (x, y, yaw; symmetric positive semi-definite): a prediction
+  /// made without odometry (a guessed motion) is this much less certain.
+  void add_pose_noise(const Eigen::Matrix3d& q);
   /// Scan-matched pose of the car in the map frame, with its covariance (x, y, yaw).
   PoseUpdate update_pose(const Pose2& z, const Eigen::Matrix3d& R);
   /// GPS antenna position in the map frame with its covariance; lever_arm_car is the antenna position in

@@ -93,9 +93,77 @@ void Localizer::use_whole_map() {
   static_field_ = true;
 }
 
+std::optional<Pose2> Localizer::odometry_per_scan() const {
+  std::size_t scans = 0;
+  double ds = 0.0, dyaw = 0.0;
+  for (const OdometryInterval& i : odometry_intervals_) {
+    scans += i.scans;
+    ds += i.ds;
+    dyaw += i.dyaw;
+  }
+  if (scans == 0) return std::nullopt;
+  const double k = 1.0 / static_cast<double>(scans);
+  return Pose2{k * ds, 0.0, k * dyaw};
+}
+
+void Localizer::predict_frozen(filter::PoseFilter& f, std::size_t scans, double dt) const {
+  const auto k = static_cast<double>(scans);
+  f.predict(k * freeze_step_.x, k * freeze_step_.yaw, dt);
+  const double sxy = options_.freeze_step_sigma_m * options_.freeze_step_sigma_m * k;
+  const double syaw = options_.freeze_step_sigma_rad * options_.freeze_step_sigma_rad * k;
+  f.add_pose_noise(Eigen::Vector3d(sxy, sxy, syaw).asDiagonal());
+}
+
+std::optional<Pose2> Localizer::follow_freeze(double stamp) {
+  const double dt = stamp - track_stamp_;
+  const std::size_t scans = counters_.scans - track_scan_;
+  if (freeze_open_) {
+    if (odometry_moved_) {
+      // The release: the pose before the freeze moved by all the odometry since. The matches in the freeze
+      // (which along a corridor only repeat the motion they started from) are not added to it.
+      freeze_open_ = false;
+      credit_ = Pose2{};
+      filter_ = before_freeze_;
+      released_ = true;
+      return filter_.pose();
+    }
+    if (stamp - freeze_stamp_ > options_.freeze_max_s) {
+      // Still for this long: a stop, not a freeze; where the odometry says (no motion since), matched anew,
+      // and no motion to follow until the odometry moves again.
+      freeze_open_ = false;
+      odometry_intervals_.clear();
+      filter_ = before_freeze_;
+      return filter_.pose();
+    }
+  } else {
+    if (odometry_moved_ || !(dt > 0.0) || scans == 0 || odometry_intervals_.empty()) return std::nullopt;
+    // Moving at the last match, by its own step (a robot slows down before it stops: the window's mean
+    // lags behind that), and followed at the window's mean (a step alone jitters with the stamps).
+    const OdometryInterval& last = odometry_intervals_.back();
+    const double per_scan = 1.0 / static_cast<double>(std::max<std::size_t>(last.scans, 1));
+    if (std::abs(last.ds) * per_scan < options_.freeze_min_step_m &&
+        std::abs(last.dyaw) * per_scan < options_.freeze_min_turn_rad)
+      return std::nullopt;
+    const std::optional<Pose2> step = odometry_per_scan();
+    if (!step) return std::nullopt;
+    freeze_open_ = true;
+    before_freeze_ = filter_;  // the last match's filter, nothing predicted since but time
+    freeze_stamp_ = track_stamp_;
+    freeze_step_ = *step;
+    ++counters_.odometry_freezes;
+  }
+  // In the freeze: on from the last match at the odometry's motion per scan before the freeze (the matches
+  // correct what the scan sees; along a corridor that is not the distance).
+  predict_frozen(filter_, scans, dt);
+  ++counters_.odometry_faults;
+  return filter_.pose();
+}
+
 Pose2 Localizer::start_of_match(const OccupancyVector& v, double stamp) {
   const Pose2 predicted = filter_.pose();
-  if (!options_.odometry_fault_check || !have_match_ || motion_dt_ <= 0.0) return predicted;
+  if (!options_.odometry_fault_check) return predicted;
+  if (const std::optional<Pose2> p = follow_freeze(stamp)) return *p;
+  if (!have_match_ || motion_dt_ <= 0.0) return predicted;
   const double dt = stamp - match_stamp_;
   if (!(dt > 0.0) || dt > 1.0) return predicted;                           // no recent motion to go on
   if (stamp - credit_stamp_ > options_.fault_credit_s) credit_ = Pose2{};  // never released: forget it
@@ -139,6 +207,10 @@ Pose2 Localizer::start_of_match(const OccupancyVector& v, double stamp) {
 void Localizer::predict(const filter::OdometryIncrement& inc) {
   if (inc.dt <= 0.0 && inc.ds == 0.0 && inc.dyaw == 0.0) return;
   filter_.predict(inc.ds, inc.dyaw, inc.dt);
+  if (inc.ds != 0.0 || inc.dyaw != 0.0) odometry_moved_ = true;
+  odometry_since_.x += inc.ds;
+  odometry_since_.yaw += inc.dyaw;
+  if (freeze_open_) before_freeze_.predict(inc.ds, inc.dyaw, inc.dt);
   // Wheel speeds missing: dead reckoning over a guessed distance. Past max_odometry_gap_s the estimate
   // cannot be trusted: lost, so the recovery searches wide and no map update is written meanwhile.
   // The gap's length is known from its first moment (the step spans it): its distance is a guess
@@ -250,6 +322,27 @@ ScanOutcome Localizer::process(const OccupancyVector& scan, const std::optional<
 void Localizer::track(const OccupancyVector& v, const std::optional<PositionHint>& hint, ScanOutcome& out) {
   const double stamp = v.stamp;
   const Pose2 predicted = start_of_match(v, stamp);
+  if (options_.odometry_fault_check) {
+    // The odometry's motion per scan before a freeze: its last velocity_window_scans scans, none of them
+    // frozen nor a release (which holds the motion of the scans it missed).
+    if (released_) {
+      odometry_intervals_.clear();
+    } else if (!freeze_open_) {
+      odometry_intervals_.push_back({counters_.scans - track_scan_, odometry_since_.x, odometry_since_.yaw});
+      std::size_t scans = 0;
+      for (const OdometryInterval& i : odometry_intervals_) scans += i.scans;
+      while (odometry_intervals_.size() > 1 &&
+             scans - odometry_intervals_.front().scans >= options_.velocity_window_scans) {
+        scans -= odometry_intervals_.front().scans;
+        odometry_intervals_.pop_front();
+      }
+    }
+    odometry_since_ = Pose2{};
+    released_ = false;
+  }
+  odometry_moved_ = false;
+  track_scan_ = counters_.scans;
+  track_stamp_ = stamp;
   const double radius = options_.max_point_range_m + options_.submap_margin_m;
   const auto t1 = Clock::now();
   // The static field needs no sub-map; the integrity monitor reads one (without handing it to the matcher).

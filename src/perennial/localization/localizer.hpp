@@ -6,6 +6,7 @@
 // option (LocalizerOptions::matcher_kind): the paper's eq. 1 or the likelihood field, with the same
 // filter, gate, integrity monitor and map update around either. No file I/O here: the drive pipeline
 // (drive.hpp) feeds it.
+#include <deque>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -68,6 +69,7 @@ struct LocalizerCounters {
   /// Map updates due but not written: the pose was not trusted (after a lost event, or its sigma too large).
   std::size_t updates_withheld = 0;
   std::size_t odometry_faults = 0;  ///< matches started from the constant-velocity pose, the odometry dropped
+  std::size_t odometry_freezes = 0;  ///< freezes of the odometry while moving (odometry_fault_check)
 };
 
 class Localizer {
@@ -175,6 +177,32 @@ class Localizer {
   /// odometry's next steps (the release), forgotten after fault_credit_s.
   Pose2 credit_;
   double credit_stamp_ = 0.0;
+  /// The odometry between consecutive matches (scans apart, distance, turn), the last
+  /// velocity_window_scans scans outside freezes and since the last release.
+  struct OdometryInterval {
+    std::size_t scans;
+    double ds, dyaw;
+  };
+  std::deque<OdometryInterval> odometry_intervals_;
+  /// Their mean motion per scan (x: distance, yaw: turn); nullopt when there are none.
+  [[nodiscard]] std::optional<Pose2> odometry_per_scan() const;
+  /// Frozen odometry (LocalizerOptions::freeze_min_step_m): the freeze followed at the odometry's motion
+  /// per scan before it; the filter at the last match before it, predicted by every odometry step since,
+  /// gives the release's pose (the odometry's whole motion over the freeze, counted once).
+  bool odometry_moved_ = false;  ///< any odometry motion since the last match
+  std::size_t track_scan_ = 0;   ///< counters_.scans at the last match (track())
+  double track_stamp_ = 0.0;     ///< ... and its stamp
+  bool freeze_open_ = false;
+  filter::PoseFilter before_freeze_;  ///< the filter before the freeze, predicted by the odometry since
+  double freeze_stamp_ = 0.0;         ///< the last match before the freeze
+  Pose2 freeze_step_;                 ///< the motion per scan followed
+  Pose2 odometry_since_;              ///< the odometry since the last match (x: distance, yaw: turn)
+  bool released_ = false;             ///< this match's start is a freeze's release
+  /// The freeze's share of start_of_match: the filter moved through a freeze or to its release, and the
+  /// start of this match; nullopt when the odometry is not frozen.
+  std::optional<Pose2> follow_freeze(double stamp);
+  /// The filter moved by `scans` times the freeze's motion per scan, widened as that guess is uncertain.
+  void predict_frozen(filter::PoseFilter& f, std::size_t scans, double dt) const;
 };
 
 }  // namespace perennial::localization

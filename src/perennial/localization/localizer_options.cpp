@@ -39,6 +39,15 @@ void LocalizerOptions::validate() const {
   if (!(yield_min_score >= 0.0)) throw OptionsError("yield_min_score must be >= 0");
   if (!(submap_margin_m >= 0.0) || !(submap_reuse_m >= 0.0))
     throw OptionsError("submap_margin_m and submap_reuse_m must be >= 0");
+  if (!(fault_margin >= 0.0) || !(fault_min_gap_m >= 0.0) || !(fault_min_gap_rad >= 0.0) ||
+      !(fault_credit_s >= 0.0))
+    throw OptionsError("fault_margin, fault_min_gap_m, fault_min_gap_rad and fault_credit_s must be >= 0");
+  if (!(freeze_min_step_m > 0.0) || !(freeze_min_turn_rad > 0.0) || !(freeze_step_sigma_m >= 0.0) ||
+      !(freeze_step_sigma_rad >= 0.0) || !(freeze_max_s > 0.0))
+    throw OptionsError(
+        "freeze_min_step_m, freeze_min_turn_rad and freeze_max_s must be > 0, freeze_step_sigma_m and "
+        "freeze_step_sigma_rad >= 0");
+  if (velocity_window_scans < 1) throw OptionsError("velocity_window_scans must be >= 1");
   if (!(max_odometry_gap_s > 0.0)) throw OptionsError("max_odometry_gap_s must be > 0");
   if (!(update_max_position_sigma_m > 0.0)) throw OptionsError("update_max_position_sigma_m must be > 0");
   integrity.validate();

@@ -77,6 +77,22 @@ struct LocalizerOptions {
   /// Motion the constant-velocity start took beyond the odometry is paid back by the odometry's next
   /// steps (a release counts only once) for this long [s], then forgotten.
   double fault_credit_s = 3.0;
+  /// Frozen odometry (odometry_fault_check): no motion at all since the last match (ds and dyaw exactly 0)
+  /// right after a step of more than freeze_min_step_m or freeze_min_turn_rad a scan. A moving robot's
+  /// encoders are never exactly still, and it slows down before it stops: the freeze is followed at the
+  /// odometry's motion per scan before it, the filter's position and heading widened by
+  /// freeze_step_sigma_* a scan (how far that guess may be off); the release is the pose before the freeze
+  /// moved by the odometry's whole motion since (counted once, whatever the matches in the freeze did).
+  double freeze_min_step_m = 0.02;
+  double freeze_min_turn_rad = 0.02;
+  double freeze_step_sigma_m = 0.03;
+  double freeze_step_sigma_rad = 0.05;
+  /// A freeze longer than this [s] is taken as a stop: the pose before it, moved by the odometry, again.
+  double freeze_max_s = 3.0;
+  /// The motion per scan followed is the odometry's mean over the last this many scans before the freeze
+  /// (none of them frozen or a release), per scan rather than per second: a sensor scans at its own rate,
+  /// while logged stamps bunch up (intel has scans 1 ms apart).
+  std::size_t velocity_window_scans = 3;
   /// Eq. 1 matcher only: the occupancy vector thinned to at most this many points (0: all). The
   /// likelihood matcher thins its samples itself (LikelihoodMatcherOptions::sample_points).
   std::size_t max_points = 6000;
