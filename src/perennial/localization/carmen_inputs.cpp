@@ -163,7 +163,9 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     // 0.22 (the 5 % of its scans that search).
     o.likelihood.coarse_points = 30;
     o.likelihood.coarse_keep = 10;
-    // Frozen odometry, then the missed motion in one step (issue #16): the constant-velocity start.
+    // Frozen odometry, then the missed motion in one step (issue #16): the constant-velocity start, and
+    // a freeze (exactly still odometry right after a step) followed at the odometry's motion per scan
+    // before it, its release taken from the pose before it (LocalizerOptions::freeze_min_step_m).
     o.odometry_fault_check = true;
   }
   return o;
