@@ -163,11 +163,14 @@ LocalizerOptions carmen_localizer_options(LocalizerOptions o) {
     // 0.22 (the 5 % of its scans that search).
     o.likelihood.coarse_points = 30;
     o.likelihood.coarse_keep = 10;
-    // Frozen odometry, then the missed motion in one step (issue #16): the constant-velocity start, and
-    // a freeze (exactly still odometry right after a step) followed at the odometry's motion per scan
-    // before it, its release taken from the pose before it (LocalizerOptions::freeze_min_step_m).
-    o.odometry_fault_check = true;
   }
+  // Frozen odometry, then the missed motion in one step (issue #16): a freeze (exactly still odometry
+  // right after a step) followed at the odometry's motion per scan before it, its release taken from the
+  // pose before it (LocalizerOptions::freeze_min_step_m), with either matcher; the likelihood matcher also
+  // compares the constant-velocity start (quick_fit). Eq. 1 with freezes every 25 scans (seed 1, max to
+  // the GMapping poses): intel 0.90 -> 0.40 m, aces 0.74 -> 0.53, fr079 36 (diverged) -> 0.28; without
+  // freezes the same errors (docs/carmen.md).
+  o.odometry_fault_check = true;
   return o;
 }
 

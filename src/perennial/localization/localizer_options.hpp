@@ -67,7 +67,8 @@ struct LocalizerOptions {
   /// Odometry faults (a frozen odometry, then the missed motion released in one step): the match starts
   /// from the odometry's prediction or from the last match's pose moved as the previous matches moved
   /// (constant velocity), whichever the scan fits better by fault_margin (MapMatcher::quick_fit); when the
-  /// latter, the odometry since the last match is dropped for that motion. Needs a matcher with quick_fit.
+  /// latter, the odometry since the last match is dropped for that motion (a matcher without quick_fit,
+  /// eq. 1, skips that comparison). And frozen odometry is followed (freeze_min_step_m below).
   bool odometry_fault_check = false;
   double fault_margin = 0.05;
   /// The two starts closer than this (position [m] and heading [rad]) are not compared: they lie in one
