@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "perennial/core/error.hpp"
+#include "perennial/localization/cpu_time.hpp"
 #include "perennial/localization/lidar_setup.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/occupancy_vector_builder.hpp"
@@ -20,12 +21,6 @@
 
 namespace perennial::localization {
 namespace {
-
-double process_cpu_seconds() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 filter::Trajectory true_trajectory(const std::vector<sensor::TruePose>& rows) {
   std::vector<filter::TimedPose> poses;
@@ -225,13 +220,7 @@ DayInputs load_drive_inputs(const sensor::recording::DriveRecording& recording,
     if (!stats.per_point_time)
       in.warnings.push_back("lidar: the point clouds have no per-point time: no motion compensation");
   }
-  if (in.pcap_gaps > 0)
-    in.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", in.pcap_gaps));
-  if (in.pcap_packets_skipped > 0)
-    in.warnings.push_back(fmt::format("lidar: {} packets skipped", in.pcap_packets_skipped));
-  if (in.scans_time_backwards > 0)
-    in.warnings.push_back(
-        fmt::format("lidar: {} sweeps older than the previous one skipped", in.scans_time_backwards));
+  add_lidar_warnings(in.warnings, in.pcap_gaps, in.pcap_packets_skipped, in.scans_time_backwards);
   if (in.scans.empty())
     throw InputError(fmt::format("{}: no LiDAR revolution overlaps the odometry",
                                  recording.pcap ? recording.pcap->string() : where));

@@ -9,17 +9,13 @@
 #include <set>
 
 #include "perennial/core/error.hpp"
+#include "perennial/localization/cpu_time.hpp"
 #include "perennial/localization/drive.hpp"
+#include "perennial/localization/lidar_setup.hpp"
 #include "perennial/sensor/dataset/csv_io.hpp"
 
 namespace perennial::localization {
 namespace {
-
-double process_cpu_seconds() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
 
 std::string day_name(const std::filesystem::path& dir) {
   std::string name = dir.filename().string();
@@ -327,13 +323,7 @@ void DayStream::finish(DriveSummary& s) {
   s.pcap_packets_skipped = stats.skipped();
   s.pcap_gaps = stats.gaps;
   s.scans_time_backwards = scans_time_backwards_;
-  if (s.pcap_gaps > 0)
-    s.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", s.pcap_gaps));
-  if (s.pcap_packets_skipped > 0)
-    s.warnings.push_back(fmt::format("lidar: {} packets skipped", s.pcap_packets_skipped));
-  if (s.scans_time_backwards > 0)
-    s.warnings.push_back(
-        fmt::format("lidar: {} sweeps older than the previous one skipped", s.scans_time_backwards));
+  add_lidar_warnings(s.warnings, s.pcap_gaps, s.pcap_packets_skipped, s.scans_time_backwards);
 }
 
 DayStream::Held DayStream::held() const {

@@ -12,6 +12,7 @@
 #include "perennial/evaluation/series_summary.hpp"
 #include "perennial/filter/odometry.hpp"
 #include "perennial/filter/trajectory.hpp"
+#include "perennial/localization/cpu_time.hpp"
 #include "perennial/localization/day_inputs.hpp"
 #include "perennial/localization/day_stream.hpp"
 #include "perennial/localization/drive_output_writer.hpp"
@@ -19,15 +20,6 @@
 #include "perennial/map/tile_store.hpp"
 
 namespace perennial::localization {
-namespace {
-
-double process_cpu_seconds() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
-}  // namespace
 
 void check_drive_belongs_to_map(const std::filesystem::path& drive, const std::optional<GeoPoint>& origin,
                                 std::optional<bool> crosses, const map::TileStore& store) {

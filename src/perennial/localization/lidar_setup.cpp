@@ -1,5 +1,7 @@
 #include "perennial/localization/lidar_setup.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 
 #include "perennial/core/car_body.hpp"
@@ -25,6 +27,14 @@ LidarSetup lidar_setup(const LocalizerOptions& options, double lidar_max_range_m
   if (band_windows)
     s.pcap.decoder.laser_windows = sensor::band_range_windows(s.pcap.decoder.calibration, ov, T);
   return s;
+}
+
+void add_lidar_warnings(std::vector<std::string>& warnings, std::size_t gaps, std::size_t packets_skipped,
+                        std::size_t sweeps_backwards) {
+  if (gaps > 0) warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", gaps));
+  if (packets_skipped > 0) warnings.push_back(fmt::format("lidar: {} packets skipped", packets_skipped));
+  if (sweeps_backwards > 0)
+    warnings.push_back(fmt::format("lidar: {} sweeps older than the previous one skipped", sweeps_backwards));
 }
 
 }  // namespace perennial::localization

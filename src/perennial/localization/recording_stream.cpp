@@ -7,6 +7,7 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/localization/drive.hpp"
+#include "perennial/localization/lidar_setup.hpp"
 
 namespace perennial::localization {
 namespace {
@@ -130,13 +131,7 @@ void RecordingStream::finish(DriveSummary& s) {
   s.pcap_packets_skipped = stats_.packets_skipped;
   s.pcap_gaps = stats_.gaps;
   s.scans_time_backwards = backwards_;
-  if (s.pcap_gaps > 0)
-    s.warnings.push_back(fmt::format("lidar: {} packet gaps (sweeps cut there)", s.pcap_gaps));
-  if (s.pcap_packets_skipped > 0)
-    s.warnings.push_back(fmt::format("lidar: {} packets skipped", s.pcap_packets_skipped));
-  if (s.scans_time_backwards > 0)
-    s.warnings.push_back(
-        fmt::format("lidar: {} sweeps older than the previous one skipped", s.scans_time_backwards));
+  add_lidar_warnings(s.warnings, s.pcap_gaps, s.pcap_packets_skipped, s.scans_time_backwards);
 }
 
 DriveSource::Times RecordingStream::times() const {
