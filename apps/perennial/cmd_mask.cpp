@@ -157,7 +157,9 @@ const RegisterCommand kRegisterMask([](CLI::App& app) {
       "Learn each cell's stationarity from day folders (statistics kept in MAP/stationarity) and rewrite the "
       "mask tiles from it: cells occupied on nearly every day they are seen become fixed");
   learn->add_option("MAP,--map", learn_args->map_dir, "Map folder (with map.yaml)")->required();
-  learn->add_option("DAY,--dataset", learn_args->days, "Day folders (pcap, CAN, IMU, GPS) or ROS bags / MCAP files")
+  learn
+      ->add_option("DAY,--dataset", learn_args->days,
+                   "Day folders (pcap, CAN, IMU, GPS) or ROS bags / MCAP files")
       ->required()
       ->check(CLI::ExistingDirectory);
   learn

@@ -228,8 +228,8 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
         builder.add(in);
         enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
         if (options.progress && report.revolutions % 10 == 0)
-          options.progress(std::clamp((t - odometry.start_time()) / (odometry.end_time() - odometry.start_time()),
-                                      0.0, 1.0));
+          options.progress(std::clamp(
+              (t - odometry.start_time()) / (odometry.end_time() - odometry.start_time()), 0.0, 1.0));
       },
       nullptr);
   builder.finish();

@@ -34,7 +34,7 @@ struct BuildMapOptions {
   std::size_t max_scans = 0;  ///< stop after this many scans (0 = all)
   /// Called now and then with the share of the drive done, 0..1 (may be empty).
   std::function<void(double done_fraction)> progress;
-  CarmenReadOptions carmen;   ///< for .clf logs
+  CarmenReadOptions carmen;  ///< for .clf logs
   /// For .clf logs, the odometry prior of the point-to-line refinement (ScanToScanOptions::icp_prior_*):
   /// those robots' wheel odometry drifts in heading; with the day-folder prior (sigma 1 mrad, made for a
   /// gyro) the intel chain turned -0.44 deg per short relation (2 s) and its relations error was 5.0 m;
