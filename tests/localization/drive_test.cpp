@@ -44,9 +44,12 @@ TEST(LocalizeDrive, TheNextDayLocalizesInEveryModeWithoutDiverging) {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const YAML::Node s = YAML::LoadFile((run / "summary.yaml").string());
     EXPECT_FALSE(s["diverged"].as<bool>()) << mode << "\n" << r.output;
-    EXPECT_LT(s["lateral_m"]["std"].as<double>(), 0.10) << mode;
-    EXPECT_LT(s["longitudinal_m"]["std"].as<double>(), 0.10) << mode;
-    EXPECT_GT(s["matches_accepted"].as<int>(), s["matches"].as<int>() / 2) << mode;
+    // Near the measured values (none: lateral 4.9, longitudinal 4.8 cm, 73 of 92 matches accepted; all
+    // and masked: 2.7 / 4.5 cm, 92 of 92), so a regression of a third fails.
+    const bool updated = std::string(mode) != "none";
+    EXPECT_LT(s["lateral_m"]["std"].as<double>(), updated ? 0.036 : 0.065) << mode;
+    EXPECT_LT(s["longitudinal_m"]["std"].as<double>(), updated ? 0.060 : 0.065) << mode;
+    EXPECT_GE(s["matches_accepted"].as<int>(), s["matches"].as<int>() * (updated ? 95 : 70) / 100) << mode;
     EXPECT_EQ(s["map_updates"].as<int>() > 0, std::string(mode) != "none") << mode;
     // The outputs a user reads: a TUM trajectory per scan and the error rows.
     const auto tum = evaluation::read_tum_file(run / "trajectory.tum");
