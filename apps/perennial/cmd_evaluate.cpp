@@ -45,8 +45,8 @@ void run_relations(const EvaluateArgs& a) {
     throw perennial::InputError("no relation could be evaluated (stamps do not match the trajectory)");
 }
 
-std::vector<perennial::mapping::Polygon> polygons(const std::vector<perennial::simulation::Footprint>& f) {
-  std::vector<perennial::mapping::Polygon> out;
+std::vector<perennial::Polygon> polygons(const std::vector<perennial::simulation::Footprint>& f) {
+  std::vector<perennial::Polygon> out;
   for (const auto& x : f) out.push_back(x.polygon);
   return out;
 }

@@ -102,7 +102,7 @@ struct MaskEvaluateArgs {
 
 void run_evaluate(const MaskEvaluateArgs& a) {
   const map::TileStore store = map::TileStore::open(a.map_dir);
-  std::vector<map::Polygon> fixed, other;
+  std::vector<Polygon> fixed, other;
   fs::path world_yaml;
   if (fs::is_directory(a.truth))
     world_yaml = fs::exists(fs::path(a.truth) / "world" / "world.yaml")

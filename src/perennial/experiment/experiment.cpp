@@ -175,7 +175,7 @@ ExperimentResult run_experiment(const ExperimentOptions& o) {
   if (!extent_summary.extent) throw InputError(fmt::format("{}: the day-1 map is empty", base.string()));
   const map::CellRect extent = *extent_summary.extent;
   // The truth the masks are measured against (never used by the learning itself).
-  std::vector<map::Polygon> truth_fixed, truth_static;
+  std::vector<Polygon> truth_fixed, truth_static;
   {
     std::set<std::string> fixed_ids;
     for (const auto& f : simulation::fixed_structure_footprints(world)) {

@@ -55,7 +55,7 @@ void restore_log_stamps(const CarmenInputs& inputs, DriveResult& result);
 /// says why, with the measurements; docs/carmen.md).
 LocalizerOptions carmen_localizer_options(LocalizerOptions base = {});
 
-/// Odometry faults as real logs have them (issue #16): every `every` steps (the first after `every` / 2),
+/// Odometry faults as real logs have them (docs/carmen.md): every `every` steps (the first after every / 2),
 /// the odometry freezes for 2 to 6 steps (`seed` draws how many; their motion becomes 0) and the step after
 /// the freeze releases what they missed at once. Returns the freezes made.
 std::size_t freeze_odometry(std::vector<filter::OdometryStep>& steps, std::size_t every, std::uint64_t seed);

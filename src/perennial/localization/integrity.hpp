@@ -1,8 +1,7 @@
 #pragma once
 // Integrity of the localization (beyond the paper): is the estimate right, is the map out of date, or is
 // the vehicle lost? The matching index alone cannot tell: on a full day most points fall on cars the map
-// does not have, and the index of the right pose drops as low as that of a wrong one (measured on the
-// simulated lot: the median index of day 2 on the day-1 map is 0.14, a tenth of the matches under 0.08).
+// does not have, and the index of the right pose drops as low as that of a wrong one (docs/tuning.md).
 // What separates the two cases:
 //   - the fixed structures (mask cells: buildings, trunks, posts) do not move: at the right pose the share
 //     of the scan on them stays what it was, at a wrong pose it collapses;
@@ -10,9 +9,8 @@
 //   - a GPS fix, when there is one, far from the estimate;
 //   - the scans themselves (scan_consistency.hpp): two consecutive matches imply a motion, and placed by it
 //     the later scan must fall on the earlier one. A kidnapping along a row of the lot is invisible to the
-//     map (the rows look alike every ~20 m: after a 19.7 m kidnap the index at the stale pose is as high as
-//     before) but not to this: measured on a simulated day, the overlap is 0.62-0.97 (median 0.88) while
-//     tracking and 0.32-0.58 during the kidnapping.
+//     map (the rows look alike every ~20 m) but not to this: the overlap falls well below its tracking
+//     level (docs/tuning.md).
 // Enough suspicious matches among the last few declare the vehicle lost (with the reason); the localizer
 // then stops updating the map and searches wide until a match passes again.
 #include <cstddef>
@@ -28,8 +26,8 @@ const char* to_string(IntegrityState state);
 struct IntegrityOptions {
   bool enabled = true;
   /// Suspicious matches among the last lost_window that declare the vehicle lost. A window rather than a
-  /// strict run: during a kidnapping one match in a few can look fine by chance (measured: 7 of 8 scan
-  /// overlaps dropped, the 4th did not), and a single clean match must not reset the evidence.
+  /// strict run: during a kidnapping one match in a few can look fine by chance, and a single clean match
+  /// must not reset the evidence.
   std::size_t lost_after = 4;
   std::size_t lost_window = 6;
   std::size_t baseline_window = 30;  ///< recent good matches whose median is the reference level

@@ -43,13 +43,12 @@ struct RecoveryOptions {
 
 struct LocalizerOptions {
   UpdateMode update = UpdateMode::kMasked;
-  double alpha_masked = 1.5;    ///< eq. 1 alpha in masked mode (the paper: alpha > 1; 0 otherwise).
-                                ///< Measured on simulated day 1: 1.5 keeps 4 cm lateral std, 4 gives 47 cm
-  double match_every_m = 1.0;   ///< match after this distance travelled ...
-  double match_every_s = 0.5;   ///< ... or this time elapsed, whichever first (paper section V)
-  double update_every_m = 5.0;  ///< map update period (paper: 5 m)
-  map::MapUpdateOptions map_update;            ///< delta = 6 (paper)
-  double max_point_range_m = 40.0;             ///< points farther than this are not matched (sparse, blurred)
+  double alpha_masked = 1.5;         ///< eq. 1 alpha in masked mode (paper: alpha > 1); docs/tuning.md
+  double match_every_m = 1.0;        ///< match after this distance travelled ...
+  double match_every_s = 0.5;        ///< ... or this time elapsed, whichever first (paper section V)
+  double update_every_m = 5.0;       ///< map update period (paper: 5 m)
+  map::MapUpdateOptions map_update;  ///< delta = 6 (paper)
+  double max_point_range_m = 40.0;   ///< points farther than this are not matched (sparse, blurred)
   double car_body_margin_m = kCarBodyMarginM;  ///< returns within this of the car's body are dropped [m]
   /// The sub-map must hold the disc of radius max_point_range_m + this around the prediction. The
   /// likelihood field needs at least its max_distance_m here (an obstacle beyond the sub-map is unseen).
@@ -100,17 +99,15 @@ struct LocalizerOptions {
   double divergence_m = 1.0;  ///< "diverged" when the position error ever exceeds this [m]
   /// No wheel speeds for longer than this [s] (a bridged odometry step, filter::OdometryStep::bridged):
   /// the prediction is a guess, and the vehicle is declared lost (the recovery's wide searches find it
-  /// again). Measured on a simulated day with 14 s of wheel speeds cut: the estimate left by 0.8 m within
-  /// 0.7 s and by 45 m before the speeds came back.
+  /// again). Without wheel speeds the estimate leaves the lane within a second (docs/tuning.md).
   double max_odometry_gap_s = 1.0;
   /// The map is updated only from a pose the localizer trusts (beyond the paper): after the vehicle was
   /// lost, not before this many consecutive matches are accepted, unsuspicious and judged "tracking" ...
   std::size_t update_resume_after_matches = 10;
   /// ... and never while the filter's position sigma (the larger axis) exceeds this [m].
   double update_max_position_sigma_m = 0.2;
-  /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Measured: 1 m /
-  /// 3 deg lets the wide first searches lock onto the lot's periodic rows (2.6 m errors on two days of
-  /// three); 0.3 m / 2 deg does not, but cannot absorb an RTK start more than ~1 m off (day 4 of seed 1).
+  /// Of the initial pose (at least; the RTK filter's own covariance there when larger). Wider lets the
+  /// first searches lock onto the lot's periodic rows (docs/tuning.md).
   Eigen::Matrix3d initial_covariance = Eigen::Vector3d(0.30 * 0.30, 0.30 * 0.30, 0.035 * 0.035).asDiagonal();
   /// With integrity disabled: after this many consecutive matches refused by the filter's gate the gate
   /// yields once (a filter that refuses every match can never recover from its own error). With integrity

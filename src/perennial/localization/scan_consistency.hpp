@@ -4,7 +4,7 @@
 // motion, the later scan must fall on the earlier one, whatever the map holds. When the map matcher keeps
 // explaining the scans at a stale pose (a kidnapping: the car was carried, the odometry says it stood still,
 // and the lot's rows look alike every ~20 m, so the map alone cannot tell), the implied motion is wrong and
-// the two scans do not overlap. Measured on the simulated lot: see integrity.hpp.
+// the two scans do not overlap (levels measured on the simulated lot: docs/tuning.md).
 #include <cstdint>
 #include <vector>
 

@@ -50,11 +50,7 @@ struct MapFrameOptions {
   /// Why: a ray grazing a surface crosses the cells just in front of it far from its own hit (the margin
   /// above does not reach them), so over many scans the near side of every surface is eroded and the
   /// occupied band sits behind the true surface, as seen from where the car drove; a scan matched on such a
-  /// map lands a few centimetres off. Measured (simulated day-1 map at the true poses): matched pose vs truth
-  /// 3.9 cm mean without the guard, 2.8 cm with 2 (1.2 cm on a map of hits alone); day 2 localized on it,
-  /// --update none: lateral std 5.3 -> 4.3 cm, longitudinal 6.3 -> 4.5 cm, accepted 295 -> 360 of 410;
-  /// day 9: lateral 3.8 -> 3.0 cm. Over the 23 simulated days (with the matcher's multi-start climb) the
-  /// longitudinal std of the masked cases fell 4.4 -> 3.4 cm (README, experiment). 0 disables it.
+  /// map lands a few centimetres off (docs/tuning.md). 0 disables it.
   int hit_guard_cells = 2;
 };
 

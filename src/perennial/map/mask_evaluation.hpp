@@ -12,12 +12,11 @@
 #include <set>
 #include <vector>
 
+#include "perennial/core/polygon.hpp"
 #include "perennial/map/fixed_mask.hpp"
 #include "perennial/map/tile_store.hpp"
 
 namespace perennial::map {
-
-using Polygon = std::vector<Vec2>;  ///< a ring, not closed
 
 struct MaskEvaluationOptions {
   double tolerance_m =

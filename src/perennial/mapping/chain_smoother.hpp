@@ -1,10 +1,8 @@
 #pragma once
 // Geo-positioning of the chain of map frames as an elastic chain (a generalisation of the relaxation of
 // relaxation.hpp, paper section IV). The paper holds the chain of a buffer rigid and pulls it onto the
-// GPS path; measured on simulated day 1, the chain inside a buffer is precise (per 0.46 m step: 2.8 mm
-// along, 0.9 mm across, 0.06 mrad) but the rigid buffers follow the filter's correlated errors (its
-// output at 10 Hz between 1 Hz fixes is not 20 independent points) and meet with seams of up to 11 cm and
-// 3 mrad, and where the fix is only RTK float (sigma 0.15 m) the buffers turn with the GPS noise.
+// GPS path. The chain inside a buffer is precise, but rigid buffers follow the RTK filter's correlated
+// errors and meet with seams, and turn with the GPS noise where the fix is only float (docs/tuning.md).
 //
 // Here each link of the chain is a spring of its own stiffness (the match's precision), each RTK fix a
 // spring on the antenna point (lever arm) of the chain interpolated to the fix's stamp, with the fix's

@@ -20,12 +20,11 @@
 #include <cstddef>
 #include <vector>
 
+#include "perennial/core/polygon.hpp"
 #include "perennial/core/pose2.hpp"
 #include "perennial/map/tile_store.hpp"
 
 namespace perennial::mapping {
-
-using Polygon = std::vector<Vec2>;  ///< convex or not, counter-clockwise ring, not closed
 
 struct MapTruthOptions {
   int occupied_above = 50;    ///< a cell is occupied when its value is above this (50: more hits than misses)

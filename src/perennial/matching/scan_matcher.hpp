@@ -27,27 +27,22 @@ struct ScanMatcherOptions {
   double yaw_step_rad = 0.0025;  ///< yaw lattice: samples share rotations (0.14 deg, 2.5 cm at 10 m)
   int max_climb_steps = 30;      ///< hill climbing on the lattice after sampling
   /// Climbs from the best samples lying apart (>3 cells or 10 yaw steps): one start alone can sit on the
-  /// slope of a lesser peak (measured on a simulated scan: from a 0.18 m offset the best sample climbed to a
-  /// peak 0.82 m away scoring 0.907 while the true one, 0.20 m from the prediction, scored 0.927).
-  /// 1: the best sample only.
+  /// slope of a lesser peak (docs/tuning.md). 1: the best sample only.
   int climb_starts = 3;
   /// Of the climbed peaks the one nearest the prediction is the answer unless another beats its index by
-  /// this share. 0 (the highest peak wins) made a recovered localizer on a changed day jump between peaks
-  /// 0.4 m apart scoring within 1-19 % of each other (0.6 m error for 9 s after a kidnapping, GPS recovery).
-  /// Over 23 simulated days, with hit_guard_cells = 2 and 0.05: see README (experiment).
+  /// this share. 0 (the highest peak wins) lets a localizer on a changed day jump between near-equal peaks
+  /// (docs/tuning.md).
   double climb_switch_margin = 0.05;
   /// The random samples are scored on an even subset of at most this many of the scan's points (every
   /// k-th in firing order, so every laser and azimuth keeps its share); the climb from the best of them,
   /// the reported index (eq. 1) and the refinement use all the points. 0: the samples on all points too.
-  /// Off by default: 1500 saved 9 % of case 4's localization time over 23 days but raised its mean lateral
-  /// std from 4.66 to 5.25 cm and longitudinal from 4.40 to 4.99 cm (the learned mask's few fixed cells weigh
-  /// a subset's ranking unevenly); day 1 with the hand-drawn mask was identical either way.
+  /// Off by default: a subset saves time but the learned mask's few fixed cells weigh its ranking unevenly
+  /// (docs/tuning.md).
   int sample_points = 0;
   double alpha = 0.0;  ///< eq. 1 weight of fixed-mask cells; 0 = unmasked
   /// A match under this index feeds nothing to the filter. 0.5 is "no information", but a changed lot
-  /// pulls the index of the right pose far below it (points on new cars fall on cells free in the map).
-  /// Measured, day-1 map on a 98 %-full day: threshold 0.0 -> max error 0.19 m, 0.1 -> 0.37 m,
-  /// 0.2 -> 0.78 m, 0.3 -> diverged; the filter's innovation gate guards against wrong matches.
+  /// pulls the index of the right pose far below it (points on new cars fall on cells free in the map);
+  /// the filter's innovation gate and the integrity monitor guard against wrong matches (docs/tuning.md).
   double acceptance_threshold = 0.10;
   SubcellRefinerOptions refiner;            ///< the refinement below the cell size
   double min_sigma_xy_result_m = 0.01;      ///< floor of the reported position sigma [m]

@@ -34,13 +34,9 @@ struct ScanToScanOptions {
   double icp_normal_radius_m = 0.30;  ///< neighbourhood of a reference point for its line [m]
   int icp_iterations = 15;
   /// Odometry prior of the refinement's translation: sigma over a step [m] plus this per metre travelled.
-  /// The car's wheel odometry, scaled by the filter's speed-scale estimate, is far more precise along the
-  /// drive than the match: measured on simulated day 1 against the truth, per 0.37 m step the odometry is
-  /// 0.28 mm along (0.03 % scale left), the point-to-line match with a weak prior 13 mm RMS along (median 1.5
-  /// mm, 1 % of the steps over 7 cm: the lot's surfaces run mostly with the lanes) and 0.9 mm across. With
-  /// the old prior (5 mm + 1 %/m) the match's along-track noise entered every link, correlated over tens of
-  /// steps: 36 m of chain 124 mm along and 34 mm across off; with this one 8 / 9 mm. The match still sets the
-  /// heading (icp_prior_sigma_yaw_rad: the gyro alone placed the chain worse) and the cross-track.
+  /// The wheel odometry, scaled by the filter's speed-scale estimate, is far more precise along the drive
+  /// than the match (the lot's surfaces run with the lanes); the match sets the heading and the cross-track
+  /// (docs/tuning.md).
   double icp_prior_sigma_xy_m = 1e-4;
   double icp_prior_sigma_xy_per_m = 3e-4;
   double icp_prior_sigma_yaw_rad = 0.001;     ///< [rad] ...

@@ -10,6 +10,7 @@
 #include <random>
 
 #include "perennial/core/error.hpp"
+#include "perennial/core/polygon.hpp"
 #include "perennial/simulation/random.hpp"
 
 namespace perennial::simulation {
@@ -214,9 +215,7 @@ double segment_segment_distance(Vec2 a, Vec2 b, Vec2 c, Vec2 d) {
                    point_segment_distance(c, a, b), point_segment_distance(d, a, b)});
 }
 
-/// Convex polygon, counter-clockwise.
-using Polygon = std::vector<Vec2>;
-
+/// `poly` convex, counter-clockwise.
 bool inside(const Polygon& poly, Vec2 p) {
   for (std::size_t i = 0; i < poly.size(); ++i)
     if (cross(poly[i], poly[(i + 1) % poly.size()], p) < 0.0) return false;
