@@ -14,6 +14,12 @@ add_dependencies(perennial_tests perennial_cli)
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(perennial_tests PRIVATE -O1)
 endif()
+# The headers every test unit parses, compiled once (measured on 4 units: 1.3-1.6 s of 2-6.6 s saved per
+# unit, about a third; the header itself costs 9 s once).
+target_precompile_headers(perennial_tests PRIVATE
+  <gtest/gtest.h> <Eigen/Core> <fmt/format.h> <yaml-cpp/yaml.h>
+  <algorithm> <cmath> <filesystem> <fstream> <functional> <map> <memory> <optional> <random> <sstream>
+  <string> <vector>)
 gtest_discover_tests(perennial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The installed tree, used from a separate CMake project (install_test.sh). Not under the sanitizers: the
