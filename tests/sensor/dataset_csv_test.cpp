@@ -88,7 +88,9 @@ TEST_F(DatasetCsv, NanIsRejected) {
 }
 
 TEST_F(DatasetCsv, BackwardsTimeIsRejected) {
-  const auto p = write("pose.csv", std::string(kTruePoseHeader) + "\n2.0,0,0,0,0,0,0\n1.9,0,0,0,0,0,0\n");
+  std::string rows = kTruePoseHeader;  // (not std::string(..) + "..": a GCC 12 -Warray-bounds false positive)
+  rows += "\n2.0,0,0,0,0,0,0\n1.9,0,0,0,0,0,0\n";
+  const auto p = write("pose.csv", rows);
   expect_error([&] { (void)read_true_pose_csv(p); }, ":3: timestamp 1.900000 does not increase");
 }
 
