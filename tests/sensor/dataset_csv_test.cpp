@@ -11,6 +11,14 @@
 namespace perennial::sensor {
 namespace {
 
+/// A CSV's text: its header line and rows (appended, not `std::string(h) + "..."`, on which GCC 12 at -O1
+/// warns -Warray-bounds falsely).
+std::string with_rows(const char* header, const char* rows) {
+  std::string text = header;
+  text += rows;
+  return text;
+}
+
 class DatasetCsv : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -77,29 +85,26 @@ TEST_F(DatasetCsv, ImuGpsAndTruePoseRoundTrip) {
 }
 
 TEST_F(DatasetCsv, BadRowNamesFileAndLine) {
-  const auto p =
-      write("w.csv", std::string(kWheelSpeedsHeader) + "\n1.0,1,1,1,1\n1.02,1,1,1,1\n1.04,1,x,1,1\n");
+  const auto p = write("w.csv", with_rows(kWheelSpeedsHeader, "\n1.0,1,1,1,1\n1.02,1,1,1,1\n1.04,1,x,1,1\n"));
   expect_error([&] { (void)read_wheel_speeds_csv(p); }, p.string() + ":4:");
 }
 
 TEST_F(DatasetCsv, NanIsRejected) {
-  const auto p = write("imu.csv", std::string(kImuHeader) + "\n1.0,0,0,0\n1.005,0,nan,0\n");
+  const auto p = write("imu.csv", with_rows(kImuHeader, "\n1.0,0,0,0\n1.005,0,nan,0\n"));
   expect_error([&] { (void)read_imu_csv(p); }, ":3: column 3: non-finite");
 }
 
 TEST_F(DatasetCsv, BackwardsTimeIsRejected) {
-  std::string rows = kTruePoseHeader;  // (not std::string(..) + "..": a GCC 12 -Warray-bounds false positive)
-  rows += "\n2.0,0,0,0,0,0,0\n1.9,0,0,0,0,0,0\n";
-  const auto p = write("pose.csv", rows);
+  const auto p = write("pose.csv", with_rows(kTruePoseHeader, "\n2.0,0,0,0,0,0,0\n1.9,0,0,0,0,0,0\n"));
   expect_error([&] { (void)read_true_pose_csv(p); }, ":3: timestamp 1.900000 does not increase");
 }
 
 TEST_F(DatasetCsv, BadHeaderColumnsAndQualityAreRejected) {
   const auto h = write("h.csv", "stamp,fl,fr,rl,rr\n1,1,1,1,1\n");
   expect_error([&] { (void)read_wheel_speeds_csv(h); }, ":1: bad header");
-  const auto c = write("c.csv", std::string(kImuHeader) + "\n1.0,0,0\n");
+  const auto c = write("c.csv", with_rows(kImuHeader, "\n1.0,0,0\n"));
   expect_error([&] { (void)read_imu_csv(c); }, ":2: expected 4 columns, got 3");
-  const auto q = write("q.csv", std::string(kGpsHeader) + "\n1.0,47.2,-1.5,40,0.01,0.01,0.02,3\n");
+  const auto q = write("q.csv", with_rows(kGpsHeader, "\n1.0,47.2,-1.5,40,0.01,0.01,0.02,3\n"));
   expect_error([&] { (void)read_gps_csv(q); }, ":2: quality 3");
   const auto e = write("e.csv", "");
   expect_error([&] { (void)read_gps_csv(e); }, "empty file");
