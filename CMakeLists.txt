@@ -91,7 +91,8 @@ endfunction()
 
 perennial_layer(core DIRS core io map matching filter EXTRA ${PERENNIAL_GIT_REVISION_CPP}
   PUBLIC Eigen3::Eigen fmt::fmt Threads::Threads
-  PRIVATE spdlog::spdlog yaml-cpp PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json perennial_deps::GeographicLib)
+  PRIVATE spdlog::spdlog yaml-cpp PNG::PNG ZLIB::ZLIB nlohmann_json::nlohmann_json perennial_deps::GeographicLib
+          PkgConfig::LIBPQ)
 add_dependencies(perennial_core_objects perennial_git_revision)
 perennial_layer(sensor DIRS sensor
   PUBLIC perennial_core

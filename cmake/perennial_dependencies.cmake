@@ -14,6 +14,7 @@ pkg_check_modules(PCAP REQUIRED IMPORTED_TARGET libpcap)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)  # rosbag2 sqlite3 storage
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)       # MCAP chunks
 pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)      # maps kept in PostgreSQL (libpq-dev)
 # Debian ships GeographicLib with a find module only: an imported target made from what it finds.
 list(APPEND CMAKE_MODULE_PATH /usr/share/cmake/geographiclib)
 find_dependency(GeographicLib)

@@ -10,6 +10,7 @@ PACKAGES=(
   libeigen3-dev libgeographiclib-dev libpcap-dev libyaml-cpp-dev libpng-dev zlib1g-dev
   libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libsqlite3-dev liblz4-dev libzstd-dev libbz2-dev bzip2
+  libpq-dev postgresql-15
   librosbag-storage-dev librcpputils-dev librcutils-dev libament-index-cpp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   tcpdump python3-matplotlib python3-yaml chromium

@@ -7,14 +7,23 @@ add_executable(perennial_tests ${PERENNIAL_TEST_SOURCES})
 target_link_libraries(perennial_tests PRIVATE perennial perennial_flags GTest::gtest GTest::gtest_main yaml-cpp)
 target_compile_definitions(perennial_tests PRIVATE
   PERENNIAL_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
-  PERENNIAL_CLI_PATH="$<TARGET_FILE:perennial_cli>")
+  PERENNIAL_CLI_PATH="$<TARGET_FILE:perennial_cli>"
+  PERENNIAL_PG_SERVER_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/pg/pg_test_server.sh")
 add_dependencies(perennial_tests perennial_cli)
 # The test code itself is compiled at -O1 in release (the library and the CLI it drives stay at -O3): the
 # test units are GoogleTest-heavy and -O3 costs ~20 % more compile time for no run time that matters.
 if(CMAKE_BUILD_TYPE STREQUAL "Release")
   target_compile_options(perennial_tests PRIVATE -O1)
 endif()
-gtest_discover_tests(perennial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# One PostgreSQL server for the whole run (tests/pg/pg_test_server.sh in a temporary folder, stopped at the
+# end): the database-map tests use it; a test binary run alone starts its own.
+set(PERENNIAL_PG_STATE ${CMAKE_CURRENT_BINARY_DIR}/pg_test_server.state)
+add_test(NAME PgTestServerStart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pg/pg_test_server.sh start ${PERENNIAL_PG_STATE})
+add_test(NAME PgTestServerStop COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/pg/pg_test_server.sh stop ${PERENNIAL_PG_STATE})
+set_tests_properties(PgTestServerStart PROPERTIES FIXTURES_SETUP pg_server TIMEOUT 120)
+set_tests_properties(PgTestServerStop PROPERTIES FIXTURES_CLEANUP pg_server TIMEOUT 120)
+gtest_discover_tests(perennial_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                     FIXTURES_REQUIRED pg_server ENVIRONMENT PERENNIAL_TEST_PG_STATE=${PERENNIAL_PG_STATE})
 
 # The installed tree, used from a separate CMake project (install_test.sh). Not under the sanitizers: the
 # installed static libraries would need their runtime in the consumer's link.

@@ -8,6 +8,7 @@
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/tum.hpp"
+#include "perennial/map/map_location.hpp"
 #include "perennial/mapping/build_map.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
 #include "progress.hpp"
@@ -67,6 +68,10 @@ void print_report(const perennial::mapping::BuildMapReport& r, bool carmen) {
 }
 
 void run_build_map(BuildMapArgs a) {
+  if (a.options.cache.wait_for_lock && perennial::map::is_database_uri(a.out))
+    throw perennial::OptionsError(
+        fmt::format("--wait: {} is a database map: it has no writer lock to wait for",
+                    perennial::map::redacted_uri(a.out)));
   namespace mp = perennial::mapping;
   const std::filesystem::path input(a.dataset);
   const bool carmen = mp::is_carmen_log(input);
@@ -115,7 +120,7 @@ void run_build_map(BuildMapArgs a) {
     throw perennial::OptionsError("give --out MAP (the map folder) and/or --trajectory-out FILE");
   fmt::print(stderr, "build-map: {} -> {}\n", a.dataset,
              a.out.empty() ? std::string("no map (--trajectory-out only)")
-                           : fmt::format("map {} (one new generation)", a.out));
+                           : fmt::format("map {} (one new generation)", perennial::map::redacted_uri(a.out)));
   perennial::cli::Progress progress(fmt::format("build-map {}", a.dataset));
   a.options.progress = [&](double f) { progress.update(f); };
   const mp::BuildMapReport r =
@@ -133,7 +138,7 @@ void run_build_map(BuildMapArgs a) {
     perennial::evaluation::write_tum_file(a.trajectory_out, poses);
     fmt::print("trajectory: {} poses written to {}\n", poses.size(), a.trajectory_out);
   }
-  if (!a.out.empty()) fmt::print("map folder: {}\n", a.out);
+  if (!a.out.empty()) fmt::print("map: {}\n", perennial::map::redacted_uri(a.out));
 }
 
 const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
@@ -146,7 +151,8 @@ const perennial::cli::RegisterCommand kRegisterBuildMap([](CLI::App& app) {
                   "Day folder (dataset.yaml), ROS 1 bag (.bag), ROS 2 bag (.db3, .mcap, folder with "
                   "metadata.yaml) or CARMEN log (.clf, .clf.gz, .clf.bz2)")
       ->required();
-  cmd->add_option("--out,--map", args->out, "Map folder to create or add to (map.yaml, tiles/)");
+  cmd->add_option("--out,--map", args->out,
+                  "Map folder (map.yaml, tiles/) or database (postgresql://...) to create or add to");
   cmd->add_option("--poses", args->poses, "Build from these poses (TUM or `t x y theta`), without matching");
   cmd->add_option("--trajectory-out", args->trajectory_out, "Write the pose of every scan used (TUM)");
   cmd->add_option("--resolution", args->resolution, "Cell size [m] (default 0.10; 0.05 for CARMEN logs)")

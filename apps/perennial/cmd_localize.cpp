@@ -8,7 +8,9 @@
 #include "perennial/core/error.hpp"
 #include "perennial/localization/carmen_inputs.hpp"
 #include "perennial/localization/drive.hpp"
+#include "perennial/map/map_location.hpp"
 #include "perennial/map/map_metadata.hpp"
+#include "perennial/map/tile_store.hpp"
 #include "perennial/mapping/build_map.hpp"
 #include "perennial/matching/map_matcher.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
@@ -95,7 +97,7 @@ void run_day(LocalizeArgs& a) {
 void run_recording(LocalizeArgs& a) {
   namespace rec = sensor::recording;
   rec::RecordingOptions ro = a.recording.resolved();
-  ro.origin = map::read_map_metadata(std::filesystem::path(a.map_dir) / "map.yaml").georeference.origin();
+  ro.origin = map::TileStore::open(a.map_dir).metadata().georeference.origin();
   Progress progress(fmt::format("localize {} ({})", a.dataset, a.update));
   const rec::DriveRecording recording = rec::open_drive_recording(a.dataset, ro);
   a.options.progress = [&](double f) { progress.update(f); };
@@ -201,22 +203,28 @@ void refuse_other_matcher_options(const LocalizeArgs& a) {
 /// Says, before any work, which map the drive reads and what it will do to it (the map is updated in
 /// place: a new generation, which map rollback undoes).
 void announce(const LocalizeArgs& a) {
+  const std::string map_name = map::redacted_uri(a.map_dir);
   const std::string which =
       a.generation >= 0 ? fmt::format("generation {}", a.generation) : std::string("its current generation");
   if (a.options.localizer.update == localization::UpdateMode::kNone)
-    fmt::print(stderr, "localize: {} on map {} ({}), read only (--update none)\n", a.dataset, a.map_dir,
+    fmt::print(stderr, "localize: {} on map {} ({}), read only (--update none)\n", a.dataset, map_name,
                which);
   else
     fmt::print(stderr,
                "localize: {} on map {} ({}); the map is updated in place (--update {}): one new generation, "
                "undone by `perennial map rollback {}`\n",
-               a.dataset, a.map_dir, which, a.update, a.map_dir);
+               a.dataset, map_name, which, a.update, map_name);
 }
 
 void run(LocalizeArgs& a) {
   if (a.cmd->count("--wait") > 0 && a.update == "none" && a.cmd->count("--update") > 0)
     throw OptionsError(
         "--wait: a run with --update none never writes the map, so it never waits for a writer");
+  if (a.cmd->count("--wait") > 0 && map::is_database_uri(a.map_dir))
+    throw OptionsError(
+        fmt::format("--wait: {} is a database map: it has no writer lock to wait for (drives "
+                    "updating it at once are merged at their commits)",
+                    map::redacted_uri(a.map_dir)));
   a.options.localizer.update = localization::parse_update_mode(a.update);
   if (a.generation >= 0) a.options.map_generation = a.generation;
   a.options.localizer.validate();  // before any work or message
@@ -254,7 +262,8 @@ const RegisterCommand kRegisterLocalize([](CLI::App& app) {
       "localize", "Map-matching localization of one drive with a Kalman filter (paper section V)");
   args->cmd = cmd;
   cmd->add_option("--map", args->map_dir,
-                  "Map folder (updated in place unless --update none: one new generation per drive)")
+                  "Map folder or database (postgresql://...; updated in place unless --update none: one new "
+                  "generation per drive)")
       ->required();
   cmd->add_option("--dataset", args->dataset,
                   "Day folder (dataset.yaml + recordings), ROS 1 bag (.bag), ROS 2 bag (.db3, .mcap, folder "

@@ -1,6 +1,7 @@
 // perennial map info MAP | perennial map export MAP --png FILE [--region XMIN,YMIN,XMAX,YMAX]
 // perennial map log MAP | map checkout MAP N --out DIR | map rollback MAP [N] | map prune MAP --keep K
-// (generations of a map folder: docs/map-generations.md)
+// perennial map push FOLDER URI | map pull URI FOLDER | map rollback URI --undo G
+// (generations of a map folder: docs/map-generations.md; a database map: docs/fleet-map.md)
 #include <fmt/format.h>
 
 #include <iostream>
@@ -9,7 +10,10 @@
 #include "perennial/core/error.hpp"
 #include "perennial/map/map_export_region.hpp"
 #include "perennial/map/map_generations.hpp"
+#include "perennial/map/map_location.hpp"
 #include "perennial/map/map_summary.hpp"
+#include "perennial/map/map_transfer.hpp"
+#include "perennial/map/pg_map_store.hpp"
 
 namespace perennial::cli {
 namespace {
@@ -24,7 +28,16 @@ struct MapArgs {
   std::string out;
   int keep = 1;
   bool wait = false;
+  std::int64_t undo = -1;  ///< rollback --undo: the drive's generation to take back (database maps)
+  std::string uri;         ///< push / pull: the database
 };
+
+/// --wait waits for a folder's writer lock; a database map has none (its commits are merged).
+void refuse_wait_on_database(const MapArgs& a) {
+  if (a.wait && map::is_database_uri(a.dir))
+    throw OptionsError(fmt::format("--wait: {} is a database map: it has no writer lock to wait for",
+                                   map::redacted_uri(a.dir)));
+}
 
 void run_info(const MapArgs& a) {
   const map::TileStore store = map::TileStore::open(a.dir);
@@ -32,7 +45,7 @@ void run_info(const MapArgs& a) {
   const auto& g = store.metadata().grid;
   const GeoPoint& o = store.metadata().georeference.origin();
   const auto utm = store.metadata().georeference.origin_utm();
-  fmt::print("map          {}\n", a.dir);
+  fmt::print("map          {}\n", store.directory().string());
   fmt::print("generation   {}{}\n", store.generation(),
              store.generation() == 0 ? " (no generations yet)" : "");
   fmt::print("origin       lat {:.8f} lon {:.8f} alt {:.2f} m (UTM {}{} E {:.2f} N {:.2f})\n", o.latitude_deg,
@@ -52,8 +65,12 @@ void run_info(const MapArgs& a) {
   const auto pct = [&](std::uint64_t c) { return total > 0 ? 100.0 * static_cast<double>(c) / total : 0.0; };
   fmt::print("cells        {:.1f}% occupied, {:.1f}% free, {:.1f}% unknown, {} fixed\n",
              pct(s.cells_occupied), pct(s.cells_free), pct(s.cells_unknown), s.cells_fixed);
-  fmt::print("memory       {:.2f} MB on disk, {:.2f} MB in memory when all tiles are loaded\n",
-             static_cast<double>(s.bytes_on_disk) / 1e6, static_cast<double>(s.bytes_in_memory) / 1e6);
+  if (store.in_database())
+    fmt::print("memory       (in the database), {:.2f} MB in memory when all tiles are loaded\n",
+               static_cast<double>(s.bytes_in_memory) / 1e6);
+  else
+    fmt::print("memory       {:.2f} MB on disk, {:.2f} MB in memory when all tiles are loaded\n",
+               static_cast<double>(s.bytes_on_disk) / 1e6, static_cast<double>(s.bytes_in_memory) / 1e6);
 }
 
 void run_export(const MapArgs& a) {
@@ -87,7 +104,10 @@ void run_log(const MapArgs& a) {
              "written", "cells chg.");
   for (const map::GenerationInfo& g : map::list_generations(a.dir)) {
     std::string mode = g.mode;
-    if (g.rollback_of >= 0) mode = fmt::format("rollback {}->{}", g.rollback_of, g.parent);
+    if (g.mode == "undo")
+      mode = fmt::format("undo {}", g.rollback_of);
+    else if (g.rollback_of >= 0)
+      mode = fmt::format("rollback {}->{}", g.rollback_of, g.parent);
     fmt::print("{:>5}  {:<20}  {:<24}  {:<14}  {:>7}  {:>7}  {:>12}{}\n", g.generation,
                g.date.empty() ? "-" : g.date, g.drive.empty() ? "-" : g.drive, mode, g.tiles, g.tiles_written,
                g.cells_changed, g.generation == head ? "  <- HEAD" : "");
@@ -97,20 +117,46 @@ void run_log(const MapArgs& a) {
 void run_checkout(const MapArgs& a) {
   (void)map::TileStore::open(a.dir);
   map::checkout_map(a.dir, a.generation, a.out);
-  fmt::print("wrote generation {} of {} to {}\n", a.generation, a.dir, a.out);
+  fmt::print("wrote generation {} of {} to {}\n", a.generation, map::redacted_uri(a.dir), a.out);
 }
 
 void run_rollback(const MapArgs& a) {
+  refuse_wait_on_database(a);
   (void)map::TileStore::open(a.dir);
+  if (a.undo >= 0) {
+    if (!map::is_database_uri(a.dir))
+      throw OptionsError(
+          fmt::format("--undo: {} is a map folder, whose drives are one writer after another: "
+                      "roll back to a generation instead (map rollback MAP N)",
+                      a.dir));
+    if (a.generation >= 0) throw OptionsError("--undo G and a generation N: give one of them");
+    const std::int64_t g = map::PgMapStore::open(a.dir)->undo(a.undo);
+    fmt::print("HEAD is now generation {}: generation {}'s change taken back, the others' kept\n", g, a.undo);
+    return;
+  }
   const std::optional<std::int64_t> target =
       a.generation >= 0 ? std::optional<std::int64_t>(a.generation) : std::nullopt;
   const std::int64_t g = map::rollback_map(a.dir, target, a.wait);
-  const map::Generation made = map::read_generation(a.dir, g);
-  fmt::print("HEAD is now generation {} (the tiles of generation {}); nothing was deleted\n", g,
-             made.info.parent);
+  const map::GenerationInfo made = map::list_generations(a.dir).back();
+  fmt::print("HEAD is now generation {} (the tiles of generation {}); nothing was deleted\n", g, made.parent);
+}
+
+void run_push(const MapArgs& a) {
+  const map::TransferStats s = map::push_map(a.dir, a.uri);
+  fmt::print("pushed {} tiles and {} masks of {} to {}: generation {}\n", s.tiles, s.masks, a.dir,
+             map::redacted_uri(a.uri), s.generation);
+}
+
+void run_pull(const MapArgs& a) {
+  const std::optional<std::int64_t> n =
+      a.generation >= 0 ? std::optional<std::int64_t>(a.generation) : std::nullopt;
+  const map::TransferStats s = map::pull_map(a.uri, a.dir, n);
+  fmt::print("pulled generation {} of {} ({} tiles, {} masks) to {}\n", s.generation,
+             map::redacted_uri(a.uri), s.tiles, s.masks, a.dir);
 }
 
 void run_prune(const MapArgs& a) {
+  map::refuse_database_map(a.dir, "map prune");
   (void)map::TileStore::open(a.dir);
   const map::PruneStats s = map::prune_map(a.dir, a.keep, a.wait);
   fmt::print("removed {} generations, {} files ({:.2f} MB)\n", s.generations_removed, s.files_removed,
@@ -122,33 +168,54 @@ const RegisterCommand kRegisterMap([](CLI::App& app) {
   map_cmd->require_subcommand(1);
   auto args = std::make_shared<MapArgs>();
   auto* info = map_cmd->add_subcommand("info", "Tiles, extent, cell statistics and memory of a map folder");
-  info->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
+  info->add_option("MAP,--map", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   info->callback([args] { run_info(*args); });
   auto* exp = map_cmd->add_subcommand("export", "Mosaic PNG of the whole map or a region (north up)");
-  exp->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
+  exp->add_option("MAP,--map", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   exp->add_option("--png", args->png, "Output PNG file")->required();
   exp->add_option("--region", args->region, "XMIN,YMIN,XMAX,YMAX in metres (map frame)")->delimiter(',');
   exp->add_flag("--mask", args->mask, "Draw fixed-mask cells in red");
   exp->add_option("--downsample", args->downsample, "Cells per pixel side (mean)")->check(CLI::Range(1, 64));
   exp->callback([args] { run_export(*args); });
   auto* log = map_cmd->add_subcommand("log", "The map's generations (one per drive that updated it)");
-  log->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
+  log->add_option("MAP,--map", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   log->callback([args] { run_log(*args); });
   auto* co = map_cmd->add_subcommand("checkout", "Write one generation of the map as a plain map folder");
-  co->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
+  co->add_option("MAP,--map", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   co->add_option("N", args->generation, "Generation (see map log)")
       ->required()
       ->check(perennial::cli::non_negative_integer());
   co->add_option("--out", args->out, "New map folder (must not exist or be empty)")->required();
   co->callback([args] { run_checkout(*args); });
   auto* rb = map_cmd->add_subcommand("rollback", "Make HEAD a new generation holding an older one's tiles");
-  rb->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
+  rb->add_option("MAP,--map", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   rb->add_option("N", args->generation, "Generation to go back to (default: the parent of HEAD's drive)")
       ->check(perennial::cli::non_negative_integer());
   rb->add_flag("--wait", args->wait, "Wait for another writer of the map instead of failing");
+  rb->add_option("--undo", args->undo,
+                 "Database map: take back one drive's change (its generation G), keeping the drives since")
+      ->check(perennial::cli::non_negative_integer());
   rb->callback([args] { run_rollback(*args); });
+  auto* push =
+      map_cmd->add_subcommand("push", "Copy a map folder's current generation into an empty database");
+  push->add_option("FOLDER", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
+  push->add_option("URI", args->uri, "Database (postgresql://user@host:port/db)")->required();
+  push->callback([args] { run_push(*args); });
+  auto* pull = map_cmd->add_subcommand("pull", "Write a database map's generation as a plain map folder");
+  pull->add_option("URI", args->uri, "Database (postgresql://user@host:port/db)")->required();
+  pull->add_option("FOLDER", args->dir, "New map folder (must not exist or be empty)")->required();
+  pull->add_option("--generation", args->generation, "Generation to pull (default: HEAD)")
+      ->check(perennial::cli::non_negative_integer());
+  pull->callback([args] { run_pull(*args); });
   auto* pr = map_cmd->add_subcommand("prune", "Remove old generations and the files only they use");
-  pr->add_option("MAP,--map", args->dir, "Map folder (with map.yaml)")->required();
+  pr->add_option("MAP,--map", args->dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   pr->add_option("--keep", args->keep, "Generations to keep (HEAD included)")
       ->required()
       ->check(CLI::Range(1, 1000000));

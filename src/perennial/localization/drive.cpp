@@ -236,6 +236,8 @@ DriveSummary localize(DriveSource& in, map::TileStore& store, const DriveOptions
   const auto t_flush = Clock::now();
   cache.flush();  // atomic tile writes; a failure throws here with the file named
   if (cache.generation() != s.map_generation_read) s.map_generation_committed = cache.generation();
+  s.map_tiles_loaded = cache.stats().loads;
+  s.map_tiles_written = cache.stats().write_backs;
   const DriveSource::Times times = in.times();
   s.stage_seconds.push_back({"recordings, odometry, RTK filter", times.read_s});
   s.stage_seconds.push_back({"read pcap, occupancy vectors", times.decode_s});

@@ -69,7 +69,9 @@ struct DriveSummary {
   std::size_t sub_maps_assembled = 0;          ///< sub-maps built for the matches (fewer when reused)
   std::int64_t map_generation_read = 0;        ///< the generation of the map the drive localized on
   std::int64_t map_generation_committed = -1;  ///< the generation its update committed (-1: none)
-  double ground_truth_rms_m = -1.0;  ///< RTK filter vs simulator truth (simulated days), -1 if unknown
+  std::uint64_t map_tiles_loaded = 0;   ///< tiles read from the map (folder or server) by the tile cache
+  std::uint64_t map_tiles_written = 0;  ///< tiles the update wrote (staged, then committed)
+  double ground_truth_rms_m = -1.0;     ///< RTK filter vs simulator truth (simulated days), -1 if unknown
   std::size_t pcap_packets_skipped = 0;
   std::size_t pcap_gaps = 0;
   std::size_t scans_time_backwards = 0;

@@ -67,6 +67,8 @@ void write_summary_yaml(const std::filesystem::path& out_dir, const DriveSummary
   out << YAML::Key << "map_generation_read" << YAML::Value << s.map_generation_read;
   if (s.map_generation_committed >= 0)
     out << YAML::Key << "map_generation_committed" << YAML::Value << s.map_generation_committed;
+  out << YAML::Key << "map_tiles_loaded" << YAML::Value << s.map_tiles_loaded;
+  out << YAML::Key << "map_tiles_written" << YAML::Value << s.map_tiles_written;
   out << YAML::Key << "odometry_gaps" << YAML::Value << s.counters.odometry_gaps;
   out << YAML::Key << "matches_map_out_of_date" << YAML::Value << s.counters.map_out_of_date;
   out << YAML::Key << "lost" << YAML::Value << s.counters.lost;

@@ -13,7 +13,10 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/io/atomic_file.hpp"
+#include "perennial/map/map_location.hpp"
 #include "perennial/map/map_lock.hpp"
+#include "perennial/map/map_transfer.hpp"
+#include "perennial/map/pg_map_store.hpp"
 
 namespace perennial::map {
 namespace fs = std::filesystem;
@@ -247,6 +250,7 @@ void write_generation_manifest(const fs::path& dir, const Generation& g) {
 }
 
 std::vector<GenerationInfo> list_generations(const fs::path& dir) {
+  if (is_database_uri(dir.string())) return PgMapStore::open(dir.string())->generations();
   std::vector<GenerationInfo> out;
   const std::int64_t head = head_or_zero(dir), oldest = oldest_generation(dir);
   if (oldest == 0) out.push_back(plain_info(scan_plain_tiles(dir)));
@@ -265,6 +269,7 @@ std::string utc_now_iso8601() {
 }
 
 std::int64_t rollback_map(const fs::path& dir, std::optional<std::int64_t> target, bool wait) {
+  if (is_database_uri(dir.string())) return PgMapStore::open(dir.string())->rollback(target);
   const auto lock = MapLock::acquire(dir, wait);
   const auto head = read_head(dir);
   if (!head) throw OptionsError(fmt::format("{}: the map has no generations to roll back", dir.string()));
@@ -295,6 +300,7 @@ std::int64_t rollback_map(const fs::path& dir, std::optional<std::int64_t> targe
 }
 
 PruneStats prune_map(const fs::path& dir, int keep, bool wait) {
+  refuse_database_map(dir.string(), "map prune");
   if (keep < 1) throw OptionsError("prune: --keep must be at least 1 (HEAD is always kept)");
   const auto lock = MapLock::acquire(dir, wait);
   PruneStats s;
@@ -340,6 +346,10 @@ PruneStats prune_map(const fs::path& dir, int keep, bool wait) {
 }
 
 void checkout_map(const fs::path& dir, std::int64_t n, const fs::path& out) {
+  if (is_database_uri(dir.string())) {
+    pull_map(dir.string(), out, n);
+    return;
+  }
   const Generation g = read_generation(dir, n);
   if (fs::exists(out) && !(fs::is_directory(out) && fs::is_empty(out)))
     throw OptionsError(fmt::format("{}: exists and is not an empty folder", out.string()));

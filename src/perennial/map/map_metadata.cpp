@@ -4,6 +4,8 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <fstream>
+#include <iterator>
 
 #include "perennial/core/error.hpp"
 #include "perennial/io/atomic_file.hpp"
@@ -11,7 +13,7 @@
 
 namespace perennial::map {
 
-void write_map_metadata(const std::filesystem::path& file, const MapMetadata& m) {
+std::string map_metadata_yaml(const MapMetadata& m) {
   const GeoPoint& o = m.georeference.origin();
   const auto utm = m.georeference.origin_utm();
   YAML::Emitter out;
@@ -53,7 +55,11 @@ void write_map_metadata(const std::filesystem::path& file, const MapMetadata& m)
       << "free_thresh" << YAML::Value << 0.196 << YAML::EndMap;
   out << YAML::EndMap;
   out << YAML::EndMap;
-  io::write_file_atomically(file, std::string_view(out.c_str(), out.size()));
+  return std::string(out.c_str(), out.size());
+}
+
+void write_map_metadata(const std::filesystem::path& file, const MapMetadata& m) {
+  io::write_file_atomically(file, map_metadata_yaml(m));
 }
 
 namespace {
@@ -91,10 +97,17 @@ double finite(double v, const char* key, const std::filesystem::path& file, doub
 MapMetadata read_map_metadata(const std::filesystem::path& file) {
   if (!std::filesystem::exists(file))
     throw InputError(fmt::format("{}: no such map manifest", file.string()));
-  YAML::Node root;
   io::require_regular_file(file, "map manifest");
+  std::ifstream in(file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in.good() && !in.eof()) throw InputError(fmt::format("{}: cannot read", file.string()));
+  return parse_map_metadata(text, file);
+}
+
+MapMetadata parse_map_metadata(const std::string& text, const std::filesystem::path& file) {
+  YAML::Node root;
   try {
-    root = YAML::LoadFile(file.string());
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw InputError(fmt::format("{}: not valid YAML ({})", file.string(), e.what()));
   }

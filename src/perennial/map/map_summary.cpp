@@ -14,13 +14,13 @@ MapSummary summarize_map(const TileStore& store) {
   const int n = grid.cells_per_side();
   for (const TileKey key : store.list()) {
     const auto occ_path = store.occupancy_path(key), mask_path = store.mask_path(key);
-    if (std::filesystem::exists(occ_path)) {
+    if (store.has_occupancy(key)) {
       ++s.tiles;
-      s.bytes_on_disk += std::filesystem::file_size(occ_path);
+      if (!store.in_database()) s.bytes_on_disk += std::filesystem::file_size(occ_path);
     }
-    if (std::filesystem::exists(mask_path)) {
+    if (store.has_mask(key)) {
       ++s.mask_tiles;
-      s.bytes_on_disk += std::filesystem::file_size(mask_path);
+      if (!store.in_database()) s.bytes_on_disk += std::filesystem::file_size(mask_path);
     }
     const Tile tile = *store.load(key);
     s.bytes_in_memory += tile.memory_bytes();

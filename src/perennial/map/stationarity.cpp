@@ -201,6 +201,11 @@ StationarityTile read_stationarity_tile(const fs::path& file, TileKey key, int s
 }
 
 StationarityMap StationarityMap::open(const TileStore& store) {
+  if (store.in_database())
+    throw OptionsError(
+        fmt::format("{}: stationarity statistics are not kept in a database map yet; "
+                    "`perennial map pull` it into a folder, learn there, and push the folder",
+                    store.directory().string()));
   StationarityMap m;
   m.dir_ = store.directory() / "stationarity";
   m.side_ = store.grid().cells_per_side();
@@ -308,7 +313,7 @@ MaskWriteStats StationarityMap::write_mask(const TileStore& store, const Station
       }
     }
     // An all-free mask is written only over an existing one (to release its cells): no empty files.
-    if (fixed == 0 && !fs::exists(store.mask_path(k))) continue;
+    if (fixed == 0 && !store.has_mask(k)) continue;
     store.save_mask(mask);
     ++s.tiles;
     s.fixed_cells += fixed;

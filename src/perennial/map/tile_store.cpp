@@ -9,7 +9,9 @@
 
 #include "perennial/core/error.hpp"
 #include "perennial/io/png_image.hpp"
+#include "perennial/map/map_location.hpp"
 #include "perennial/map/map_lock.hpp"
+#include "perennial/map/pg_map_store.hpp"
 #include "perennial/map/tile_codec.hpp"
 
 namespace perennial::map {
@@ -18,8 +20,23 @@ namespace fs = std::filesystem;
 TileStore::TileStore(fs::path dir, MapMetadata metadata)
     : dir_(std::move(dir)), metadata_(std::move(metadata)), grid_(metadata_.grid) {}
 
+TileStore TileStore::open_database(const std::string& uri) {
+  auto db = PgMapStore::open(uri);
+  TileStore store(db->name(), db->metadata());
+  store.db_ = std::move(db);
+  store.refresh_head();
+  return store;
+}
+
 TileStore TileStore::create(const fs::path& dir, const MapMetadata& metadata) {
   metadata.grid.validate();
+  if (is_database_uri(dir.string())) {
+    auto db = PgMapStore::create(dir.string(), metadata);
+    TileStore store(db->name(), db->metadata());
+    store.db_ = std::move(db);
+    store.refresh_head();
+    return store;
+  }
   const fs::path manifest = dir / "map.yaml";
   if (fs::exists(manifest)) {
     TileStore existing = open(dir);
@@ -41,6 +58,7 @@ TileStore TileStore::create(const fs::path& dir, const MapMetadata& metadata) {
 }
 
 TileStore TileStore::open(const fs::path& dir) {
+  if (is_database_uri(dir.string())) return open_database(dir.string());
   if (!fs::is_directory(dir)) throw InputError(fmt::format("{}: no such map folder", dir.string()));
   TileStore store(dir, read_map_metadata(dir / "map.yaml"));
   std::error_code ec;  // a read-only map folder stays readable
@@ -53,9 +71,14 @@ TileStore TileStore::open(const fs::path& dir) {
 TileStore TileStore::open(const fs::path& dir, std::int64_t generation) {
   TileStore store = open(dir);
   if (generation < 0 || generation > store.generation_)
-    throw InputError(fmt::format("{}: no generation {} (HEAD is generation {})", dir.string(), generation,
-                                 store.generation_));
-  if (generation != store.generation_) {
+    throw InputError(fmt::format("{}: no generation {} (HEAD is generation {})", store.dir_.string(),
+                                 generation, store.generation_));
+  if (generation != store.generation_ && store.db_) {
+    if (!store.db_->has_generation(generation))
+      throw InputError(fmt::format("{}: no generation {}", store.dir_.string(), generation));
+    store.generation_ = generation;
+    store.read_only_ = true;
+  } else if (generation != store.generation_) {
     Generation g = read_generation(dir, generation);
     store.generation_ = generation;
     store.versioned_ = true;  // generation 0 of a map with generations: its table, frozen
@@ -75,6 +98,10 @@ TileStore TileStore::open_to_update_from(const fs::path& dir, std::int64_t gener
 }
 
 void TileStore::refresh_head() {
+  if (db_) {
+    generation_ = db_->head();
+    return;
+  }
   const auto head = read_head(dir_);
   if (!head) {
     generation_ = 0;
@@ -89,12 +116,16 @@ void TileStore::refresh_head() {
 }
 
 fs::path TileStore::occupancy_path(TileKey k) const {
+  if (db_)
+    return dir_ / fmt::format("tile_{}_{}@{}", k.x, k.y,
+                              staged_.contains(k) ? "staged" : std::to_string(generation_));
   if (const auto s = staged_.find(k); s != staged_.end()) return dir_ / "tiles" / s->second.file;
   if (versioned_)
     if (const auto t = table_.find(k); t != table_.end()) return dir_ / "tiles" / t->second;
   return dir_ / "tiles" / plain_tile_name(k);
 }
 fs::path TileStore::mask_path(TileKey k) const {
+  if (db_) return dir_ / fmt::format("mask_{}_{}", k.x, k.y);
   return dir_ / "mask" / fmt::format("mask_{}_{}.png", k.x, k.y);
 }
 
@@ -153,13 +184,36 @@ std::optional<Tile> TileStore::load_files(TileKey key, const fs::path& occ) cons
   return tile;
 }
 
+bool TileStore::has_occupancy(TileKey key) const {
+  if (staged_.contains(key)) return true;
+  if (db_) return db_->occupancy(key, generation_).has_value();
+  return fs::exists(occupancy_path(key));
+}
+
+bool TileStore::has_mask(TileKey key) const {
+  if (db_) return db_->mask(key).has_value();
+  return fs::exists(mask_path(key));
+}
+
+std::optional<Tile> TileStore::load_database(TileKey key, bool staged) const {
+  auto occ = staged ? db_->staged(key) : db_->occupancy(key, generation_);
+  auto fixed = db_->mask(key);
+  if (!occ && !fixed) return std::nullopt;
+  Tile tile = Tile::unknown(key, grid_.cells_per_side());
+  if (occ) tile.occupancy = std::move(*occ);
+  if (fixed) tile.fixed = std::move(*fixed);
+  return tile;
+}
+
 std::optional<Tile> TileStore::load_committed(TileKey key) const {
+  if (db_) return load_database(key, false);
   if (!versioned_) return load_files(key, dir_ / "tiles" / plain_tile_name(key));
   const auto t = table_.find(key);
   return load_files(key, t == table_.end() ? fs::path() : dir_ / "tiles" / t->second);
 }
 
 std::optional<Tile> TileStore::load(TileKey key) const {
+  if (db_) return load_database(key, staged_.contains(key));
   if (const auto s = staged_.find(key); s != staged_.end())
     return load_files(key, dir_ / "tiles" / s->second.file);
   return load_committed(key);
@@ -170,11 +224,16 @@ void TileStore::save(const Tile& tile) {
   if (tile.has_mask()) save_mask(tile);
 }
 
-void TileStore::write_occupancy_file(const fs::path& path, const Tile& tile) const {
+void TileStore::check_tile_size(const Tile& tile) const {
   const int side = grid_.cells_per_side();
   if (tile.side != side || tile.occupancy.size() != static_cast<std::size_t>(side) * side)
     throw std::logic_error(fmt::format("tile ({}, {}) has {} cells per side, the map {}", tile.key.x,
                                        tile.key.y, tile.side, side));
+}
+
+void TileStore::write_occupancy_file(const fs::path& path, const Tile& tile) const {
+  check_tile_size(tile);
+  const int side = grid_.cells_per_side();
   io::write_gray_png(path, to_image(tile.occupancy, side, encode_occupancy));
 }
 
@@ -185,7 +244,7 @@ void TileStore::save_occupancy(const Tile& tile) {
   }
   begin_update();
   try {
-    if (!versioned_) {
+    if (!versioned_ && !db_) {
       write_occupancy_file(dir_ / "tiles" / plain_tile_name(tile.key), tile);  // generation 0: as before
     } else {
       stage_occupancy(tile);
@@ -200,6 +259,10 @@ void TileStore::save_occupancy(const Tile& tile) {
 
 void TileStore::save_mask(const Tile& tile) const {
   if (!tile.has_mask()) return;
+  if (db_) {
+    db_->save_mask(tile.key, tile.fixed);
+    return;
+  }
   const auto lock = MapLock::acquire(dir_);
   io::write_gray_png(mask_path(tile.key), to_image(tile.fixed, tile.side, encode_mask));
 }
@@ -207,7 +270,12 @@ void TileStore::save_mask(const Tile& tile) const {
 void TileStore::begin_update(const TileStoreOptions& options) {
   if (read_only_)
     throw std::logic_error(fmt::format("{}: generation {} was opened read-only", dir_.string(), generation_));
-  if (update_depth_ == 0) {
+  if (update_depth_ == 0 && db_) {  // no lock: concurrent updates are merged at commit (pg_map_store.hpp)
+    if (based_on_older_)
+      head_ = db_->head();
+    else
+      refresh_head();
+  } else if (update_depth_ == 0) {
     lock_ = MapLock::acquire(dir_, options.wait_for_lock);
     try {
       if (based_on_older_)  // the generation read stays; the update is numbered after the current HEAD
@@ -225,12 +293,15 @@ void TileStore::begin_update(const TileStoreOptions& options) {
 void TileStore::end_update() {
   if (update_depth_ == 0) return;
   if (--update_depth_ == 0) {
-    staged_.clear();
+    abandon();
     lock_.reset();
   }
 }
 
-void TileStore::abandon() { staged_.clear(); }
+void TileStore::abandon() {
+  if (db_ && !staged_.empty()) db_->drop_staged();
+  staged_.clear();
+}
 
 void TileStore::stage_occupancy(const Tile& tile) {
   if (!updating()) throw std::logic_error("tile store: stage_occupancy outside begin_update/end_update");
@@ -240,13 +311,28 @@ void TileStore::stage_occupancy(const Tile& tile) {
   const std::optional<Tile> base = load_committed(tile.key);
   for (std::size_t i = 0; i < tile.occupancy.size(); ++i)
     changed += (base && i < base->occupancy.size() ? base->occupancy[i] : kUnknownValue) != tile.occupancy[i];
-  write_occupancy_file(dir_ / "tiles" / file, tile);  // a new name: never a file a generation uses
+  if (db_) {
+    check_tile_size(tile);
+    db_->stage(tile.key, tile.occupancy);  // this connection's own table: nobody else sees it
+  } else {
+    write_occupancy_file(dir_ / "tiles" / file, tile);  // a new name: never a file a generation uses
+  }
   staged_[tile.key] = Staged{file, changed};
 }
 
 std::int64_t TileStore::commit(const CommitInfo& info) {
   if (!updating()) throw std::logic_error("tile store: commit outside begin_update/end_update");
   if (staged_.empty()) return generation_;
+  if (db_) {
+    const PgCommitResult r = db_->commit(generation_, info.drive, info.mode);
+    if (r.info.parent != r.based_on)
+      spdlog::info("{}: generation {} merged onto generation {} (the drive read generation {})",
+                   dir_.string(), r.info.generation, r.info.parent, r.based_on);
+    generation_ = r.info.generation;
+    based_on_older_ = false;
+    staged_.clear();
+    return generation_;
+  }
   Generation g;
   g.tiles = versioned_ ? table_ : scan_plain_tiles(dir_);
   g.info.generation = next_generation();
@@ -274,6 +360,11 @@ std::int64_t TileStore::commit(const CommitInfo& info) {
 
 std::vector<TileKey> TileStore::list() const {
   std::set<TileKey> keys;
+  if (db_) {
+    for (const TileKey& k : db_->list(generation_)) keys.insert(k);
+    for (const auto& [k, s] : staged_) keys.insert(k);
+    return {keys.begin(), keys.end()};
+  }
   if (versioned_) {
     for (const auto& [k, f] : table_) keys.insert(k);
   } else {

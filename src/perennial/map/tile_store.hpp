@@ -7,6 +7,10 @@
 // (a map without HEAD is generation 0: tiles/tile_<ix>_<iy>.png, read as they are on disk). An update
 // (begin_update .. commit) takes the map's writer lock, writes each changed tile as a new file and makes
 // them all visible at once in commit(); until then other stores and processes see the previous generation.
+//
+// A database map (a postgresql:// URI where a folder is expected, pg_map_store.hpp) is the same store on
+// a shared server: every method works the same, but an update takes no writer lock (several vehicles
+// update the map at once and their commits are merged) and directory() is the URI, password hidden.
 #include <cstdint>
 #include <filesystem>
 #include <map>
@@ -22,6 +26,7 @@
 namespace perennial::map {
 
 class MapLock;
+class PgMapStore;
 
 struct TileStoreOptions {
   /// A writer finding the map locked by another process waits for it instead of failing at once.
@@ -49,7 +54,13 @@ class TileStore {
   /// left as they are. N == HEAD is open(dir). Throws InputError if N does not exist or was pruned.
   static TileStore open_to_update_from(const std::filesystem::path& dir, std::int64_t generation);
 
+  /// The map folder, or a database map's URI (password hidden): for messages, and files of a folder.
   [[nodiscard]] const std::filesystem::path& directory() const { return dir_; }
+  /// True for a map kept in a database (no files: directory() is its URI).
+  [[nodiscard]] bool in_database() const { return db_ != nullptr; }
+  /// Whether the tile has an occupancy layer (in the generation read, or staged) / a mask layer.
+  [[nodiscard]] bool has_occupancy(TileKey key) const;
+  [[nodiscard]] bool has_mask(TileKey key) const;
   [[nodiscard]] const MapMetadata& metadata() const { return metadata_; }
   [[nodiscard]] const TileGrid& grid() const { return grid_; }
 
@@ -102,6 +113,9 @@ class TileStore {
   [[nodiscard]] std::optional<Tile> load_committed(TileKey key) const;
   [[nodiscard]] std::optional<Tile> load_files(TileKey key, const std::filesystem::path& occ) const;
   void write_occupancy_file(const std::filesystem::path& path, const Tile& tile) const;
+  [[nodiscard]] static TileStore open_database(const std::string& uri);
+  [[nodiscard]] std::optional<Tile> load_database(TileKey key, bool staged) const;
+  void check_tile_size(const Tile& tile) const;
 
   struct Staged {
     std::string file;
@@ -122,6 +136,7 @@ class TileStore {
   int update_depth_ = 0;
   std::shared_ptr<MapLock> lock_;
   std::map<TileKey, Staged> staged_;
+  std::shared_ptr<PgMapStore> db_;  ///< a database map: tiles, masks and generations on the server
 };
 
 }  // namespace perennial::map

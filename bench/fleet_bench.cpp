@@ -1,0 +1,215 @@
+// A fleet on one map (issue #19): 1, 2, 4, 8 vehicles localizing and updating the same map at once, with
+// the map in a folder (the writer lock makes them take turns: `localize --wait`) and in a PostgreSQL
+// server (their commits are merged), in the same run, as `perennial localize` processes.
+//
+//   fleet_bench [--vehicles 1,2,4,8] [--route-length M] [--uri URI] [--work DIR]
+//
+// A campaign of 1 + max(vehicles) simulated days is made (`perennial simulate`), the map built from day 1
+// (`build-map`); vehicle i drives day i + 1 (different changes of the lot). Without --uri a server is
+// started in a temporary folder (tests/pg/pg_test_server.sh, with fsync on) and stopped at the end.
+// Per case: wall time until the last vehicle is done, each drive's own time (mean), tiles read and written
+// per second of wall time (the drives' summary.yaml), and lost updates: drives whose generation is
+// missing, and cells of the head that differ from the base with every drive's committed change re-applied
+// in commit order (database; in a folder each drive reads its predecessor's map under the lock).
+#include <fmt/format.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "perennial/map/map_generations.hpp"
+#include "perennial/map/pg_connection.hpp"
+#include "perennial/map/tile_store.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace pm = perennial::map;
+using Clock = std::chrono::steady_clock;
+
+int run(const std::string& args, std::string* output = nullptr) {
+  const std::string cmd = std::string(PERENNIAL_CLI_PATH) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  std::string out;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  const int st = ::pclose(p);
+  if (output) *output = out;
+  const int rc = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (rc != 0) fmt::print(stderr, "fleet_bench: `perennial {}` exited {}:\n{}\n", args, rc, out);
+  return rc;
+}
+
+struct Case {
+  double wall_s = 0, mean_drive_s = 0;
+  std::uint64_t loaded = 0, written = 0;
+  std::size_t drives_lost = 0, cells_lost = 0;
+};
+
+/// N vehicles at once on `map` (a folder or a URI); their summaries tell what they read and wrote.
+Case drive_fleet(const std::string& map, const fs::path& sim, const fs::path& out, int n, bool folder) {
+  Case c;
+  std::vector<std::thread> cars;
+  std::vector<double> seconds(static_cast<std::size_t>(n));
+  std::vector<int> rcs(static_cast<std::size_t>(n));
+  const auto t0 = Clock::now();
+  for (int i = 0; i < n; ++i)
+    cars.emplace_back([&, i] {
+      const auto s0 = Clock::now();
+      rcs[i] = run(fmt::format("localize --map '{}' --dataset {} --update all {} --out {}", map,
+                               (sim / fmt::format("day-{:02d}", i + 2)).string(), folder ? "--wait" : "",
+                               (out / fmt::format("car{}", i)).string()));
+      seconds[i] = std::chrono::duration<double>(Clock::now() - s0).count();
+    });
+  for (auto& t : cars) t.join();
+  c.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  for (int i = 0; i < n; ++i) {
+    if (rcs[i] != 0) throw std::runtime_error("a vehicle's drive failed");
+    c.mean_drive_s += seconds[i] / n;
+    const YAML::Node y = YAML::LoadFile((out / fmt::format("car{}", i) / "summary.yaml").string());
+    c.loaded += y["map_tiles_loaded"].as<std::uint64_t>();
+    c.written += y["map_tiles_written"].as<std::uint64_t>();
+  }
+  return c;
+}
+
+/// Drives missing from the log, and cells of HEAD unlike the base plus every drive's committed change.
+void count_lost(const std::string& uri, int n, Case& c) {
+  pm::PgConnection db(uri);
+  const std::int64_t head = db.exec("SELECT head FROM perennial_map").integer(0, 0);
+  const std::int64_t drives =
+      db.exec("SELECT count(*) FROM perennial_generation WHERE mode = 'all'").integer(0, 0);
+  c.drives_lost = static_cast<std::size_t>(n - drives);
+  std::map<std::pair<int, int>, std::vector<int>> replay;  // the base (generation 1, the push)
+  const pm::TileStore base = pm::TileStore::open(uri, 1);
+  for (const pm::TileKey k : base.list()) {
+    const auto t = base.load(k);
+    replay[{k.x, k.y}] = std::vector<int>(t->occupancy.begin(), t->occupancy.end());
+  }
+  const int cells = base.grid().cells_per_side() * base.grid().cells_per_side();
+  const auto rows = db.exec(
+      "SELECT ix, iy, delta FROM perennial_tile WHERE generation > 1 AND delta IS NOT NULL ORDER BY "
+      "generation");
+  for (int r = 0; r < rows.rows(); ++r) {
+    auto& v = replay[{static_cast<int>(rows.integer(r, 0)), static_cast<int>(rows.integer(r, 1))}];
+    if (v.empty()) v.assign(static_cast<std::size_t>(cells), 50);
+    const auto d = rows.bytes(r, 2);
+    for (int i = 0; i < cells; ++i) v[i] = std::clamp(v[i] + static_cast<std::int8_t>(d[i]), 0, 100);
+  }
+  const pm::TileStore now = pm::TileStore::open(uri, head);
+  for (const auto& [key, v] : replay) {
+    const auto t = now.load({key.first, key.second});
+    for (int i = 0; i < cells; ++i) c.cells_lost += !t || t->occupancy[i] != v[i];
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<int> fleet{1, 2, 4, 8};
+  int route = 200;
+  std::string uri;
+  fs::path work;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has = i + 1 < argc;
+    if (a == "--vehicles" && has) {
+      fleet.clear();
+      std::stringstream s(argv[++i]);
+      for (std::string x; std::getline(s, x, ',');) fleet.push_back(std::stoi(x));
+    } else if (a == "--route-length" && has) {
+      route = std::stoi(argv[++i]);
+    } else if (a == "--uri" && has) {
+      uri = argv[++i];
+    } else if (a == "--work" && has) {
+      work = argv[++i];
+    } else {
+      fmt::print(stderr,
+                 "usage: fleet_bench [--vehicles 1,2,4,8] [--route-length M] [--uri URI] [--work DIR]\n");
+      return 64;
+    }
+  }
+  const bool own_work = work.empty();
+  if (own_work) work = fs::temp_directory_path() / fmt::format("perennial_fleet_bench_{}", ::getpid());
+  fs::create_directories(work);
+  const fs::path sim = work / "sim", map = work / "map";
+  const int days = 1 + *std::max_element(fleet.begin(), fleet.end());
+  if (!fs::exists(sim / fmt::format("day-{:02d}", days)) &&
+      run(fmt::format("simulate --out {} --days {} --route-length {} --threads 2", sim.string(), days,
+                      route)) != 0)
+    return 1;
+  if (!fs::exists(map / "map.yaml") &&
+      run(fmt::format("build-map --dataset {} --out {}", (sim / "day-01").string(), map.string())) != 0)
+    return 1;
+  std::string state;
+  if (uri.empty()) {
+    state = (work / "pg.state").string();
+    if (std::system(
+            fmt::format("PERENNIAL_PG_FSYNC=on {} start {} >/dev/null", PERENNIAL_PG_SERVER_SCRIPT, state)
+                .c_str()) != 0)
+      return 1;
+    std::ifstream in(state);
+    for (std::string line; std::getline(in, line);)
+      if (line.starts_with("uri=")) uri = line.substr(4);
+  }
+  double load[3] = {0, 0, 0};
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf %lf %lf", &load[0], &load[1], &load[2]) != 3) load[0] = -1;
+    std::fclose(f);
+  }
+  fmt::print("fleet_bench: {} m route, map of day 1 ({} tiles), {} cores, load {:.2f} {:.2f} {:.2f}\n\n",
+             route, pm::TileStore::open(map).list().size(), std::thread::hardware_concurrency(), load[0],
+             load[1], load[2]);
+  fmt::print(
+      "| vehicles | store | wall s | drive s (mean) | tiles read/s | tiles written/s | drives lost | cells "
+      "lost |\n");
+  fmt::print("|---|---|---|---|---|---|---|---|\n");
+  int status = 0;
+  try {
+    for (const int n : fleet) {
+      const fs::path folder = work / fmt::format("folder{}", n);
+      fs::remove_all(folder);
+      fs::copy(map, folder, fs::copy_options::recursive);
+      Case f = drive_fleet(folder.string(), sim, work / fmt::format("runs-folder{}", n), n, true);
+      f.drives_lost = static_cast<std::size_t>(n - (pm::TileStore::open(folder).generation() - 1));
+      fmt::print("| {} | folder (lock, --wait) | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {} | - |\n", n, f.wall_s,
+                 f.mean_drive_s, f.loaded / f.wall_s, f.written / f.wall_s, f.drives_lost);
+      // A database of its own per case, the map pushed into it.
+      const std::string name = fmt::format("fleet_bench_{}_{}", ::getpid(), n);
+      pm::PgConnection(uri).exec("CREATE DATABASE " + name);
+      std::string db = uri;
+      const auto slash = db.find('/', db.find("://") + 3);
+      const auto q = db.find('?', slash);
+      db.replace(slash + 1, (q == std::string::npos ? db.size() : q) - slash - 1, name);
+      if (run(fmt::format("map push {} '{}'", map.string(), db)) != 0)
+        throw std::runtime_error("push failed");
+      Case d = drive_fleet(db, sim, work / fmt::format("runs-db{}", n), n, false);
+      count_lost(db, n, d);
+      fmt::print("| {} | PostgreSQL (merged) | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {} | {} |\n", n, d.wall_s,
+                 d.mean_drive_s, d.loaded / d.wall_s, d.written / d.wall_s, d.drives_lost, d.cells_lost);
+      if (d.drives_lost || d.cells_lost || f.drives_lost) status = 1;
+      pm::PgConnection(uri).exec("DROP DATABASE " + name);
+    }
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "fleet_bench: {}\n", e.what());
+    status = 1;
+  }
+  if (!state.empty() &&
+      std::system(fmt::format("{} stop {} >/dev/null", PERENNIAL_PG_SERVER_SCRIPT, state).c_str()) != 0)
+    fmt::print(stderr, "fleet_bench: the server in {} did not stop cleanly\n", state);
+  int rc = std::system(fmt::format("{} stop {} >/dev/null", PERENNIAL_PG_SERVER_SCRIPT, state).c_str());
+  if (own_work) fs::remove_all(work);
+  return status;
+}
