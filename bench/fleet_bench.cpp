@@ -185,7 +185,8 @@ int main(int argc, char** argv) {
       Case f = drive_fleet(folder.string(), sim, work / fmt::format("runs-folder{}", n), n, true);
       f.drives_lost = static_cast<std::size_t>(n - (pm::TileStore::open(folder).generation() - 1));
       fmt::print("| {} | folder (lock, --wait) | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {} | - |\n", n, f.wall_s,
-                 f.mean_drive_s, f.loaded / f.wall_s, f.written / f.wall_s, f.drives_lost);
+                 f.mean_drive_s, static_cast<double>(f.loaded) / f.wall_s,
+                 static_cast<double>(f.written) / f.wall_s, f.drives_lost);
       // A database of its own per case, the map pushed into it.
       const std::string name = fmt::format("fleet_bench_{}_{}", ::getpid(), n);
       pm::PgConnection(uri).exec("CREATE DATABASE " + name);
@@ -198,7 +199,8 @@ int main(int argc, char** argv) {
       Case d = drive_fleet(db, sim, work / fmt::format("runs-db{}", n), n, false);
       count_lost(db, n, d);
       fmt::print("| {} | PostgreSQL (merged) | {:.2f} | {:.2f} | {:.1f} | {:.1f} | {} | {} |\n", n, d.wall_s,
-                 d.mean_drive_s, d.loaded / d.wall_s, d.written / d.wall_s, d.drives_lost, d.cells_lost);
+                 d.mean_drive_s, static_cast<double>(d.loaded) / d.wall_s,
+                 static_cast<double>(d.written) / d.wall_s, d.drives_lost, d.cells_lost);
       if (d.drives_lost || d.cells_lost || f.drives_lost) status = 1;
       pm::PgConnection(uri).exec("DROP DATABASE " + name);
     }
@@ -209,7 +211,6 @@ int main(int argc, char** argv) {
   if (!state.empty() &&
       std::system(fmt::format("{} stop {} >/dev/null", PERENNIAL_PG_SERVER_SCRIPT, state).c_str()) != 0)
     fmt::print(stderr, "fleet_bench: the server in {} did not stop cleanly\n", state);
-  int rc = std::system(fmt::format("{} stop {} >/dev/null", PERENNIAL_PG_SERVER_SCRIPT, state).c_str());
   if (own_work) fs::remove_all(work);
   return status;
 }

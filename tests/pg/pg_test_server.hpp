@@ -20,6 +20,9 @@ namespace perennial::testing {
 
 class PgTestServer {
  public:
+  ~PgTestServer() { stop(); }  // at the process's exit (a function-local static)
+  PgTestServer(const PgTestServer&) = delete;
+  PgTestServer& operator=(const PgTestServer&) = delete;
   static PgTestServer& get() {
     static PgTestServer server;
     return server;
@@ -48,7 +51,6 @@ class PgTestServer {
       const int rc =
           std::system(fmt::format("{} start {} >/dev/null", PERENNIAL_PG_SERVER_SCRIPT, own_state_).c_str());
       if (rc != 0) throw std::runtime_error("pg_test_server.sh start failed (see its output above)");
-      std::atexit([] { get().stop(); });
     }
     std::ifstream in(file);
     for (std::string line; std::getline(in, line);)
