@@ -10,13 +10,15 @@
 // Per case: wall time until the last vehicle is done, each drive's own time (mean), tiles read and written
 // per second of wall time (the drives' summary.yaml), and lost updates: drives whose generation is
 // missing, and cells of the head that differ from the base with every drive's committed change re-applied
-// in commit order (database; in a folder each drive reads its predecessor's map under the lock).
+// in commit order (database; in a folder each drive reads its predecessor's map under the lock). Then the
+// time of one tile read on a synthetic map of --large-tiles tiles (default 2500), folder against server.
 #include <fmt/format.h>
 #include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -115,11 +117,74 @@ void count_lost(const std::string& uri, int n, Case& c) {
   }
 }
 
+/// A new database on the server `uri` names: its URI.
+std::string new_database(const std::string& uri, const std::string& name) {
+  pm::PgConnection(uri).exec("CREATE DATABASE " + name);
+  std::string db = uri;
+  const auto slash = db.find('/', db.find("://") + 3);
+  const auto q = db.find('?', slash);
+  db.replace(slash + 1, (q == std::string::npos ? db.size() : q) - slash - 1, name);
+  return db;
+}
+
+/// A synthetic map of `n` tiles (a square of 30 m tiles: unknown ground, a free band and scattered
+/// occupied cells, as a driven lot looks) in a folder and in the database, then the time of one tile read
+/// (TileStore::load, what the tile cache does on a miss) at 2000 random tiles of each: p50 / p99.
+void fetch_latency(const std::string& server, const fs::path& work, int n) {
+  pm::MapMetadata md;
+  md.grid.tile_size_m = 30.0;
+  md.grid.resolution_m = 0.1;
+  const int side = md.grid.cells_per_side(), w = static_cast<int>(std::ceil(std::sqrt(n)));
+  const std::string uri = new_database(server, fmt::format("fleet_bench_large_{}", ::getpid()));
+  pm::TileStore folder = pm::TileStore::create(work / "large", md), db = pm::TileStore::create(uri, md);
+  std::mt19937 rng(7);
+  std::vector<pm::TileKey> keys;
+  const auto t0 = Clock::now();
+  db.begin_update();
+  for (int i = 0; i < n; ++i) {
+    pm::Tile t = pm::Tile::unknown({i % w, i / w}, side);
+    for (int y = side / 3; y < side / 2; ++y)
+      for (int x = 0; x < side; ++x) t.occupancy[static_cast<std::size_t>(y) * side + x] = 0;
+    for (int k = 0; k < 2000; ++k) t.occupancy[rng() % t.occupancy.size()] = 100;
+    folder.save_occupancy(t);
+    db.stage_occupancy(t);
+    keys.push_back(t.key);
+  }
+  db.commit({"synthetic", "push"});
+  db.end_update();
+  const double made_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  const auto measure = [&](const pm::TileStore& store) {
+    std::vector<double> ms;
+    std::mt19937 pick(11);
+    for (int i = 0; i < 2000; ++i) {
+      const auto s0 = Clock::now();
+      const auto t = store.load(keys[pick() % keys.size()]);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - s0).count());
+      if (!t) throw std::runtime_error("a synthetic tile is missing");
+    }
+    std::sort(ms.begin(), ms.end());
+    return std::pair{ms[ms.size() / 2], ms[ms.size() * 99 / 100]};
+  };
+  const auto f = measure(pm::TileStore::open(work / "large"));
+  const auto d = measure(pm::TileStore::open(uri));
+  const auto size =
+      pm::PgConnection(uri).exec("SELECT pg_total_relation_size('perennial_tile')").integer(0, 0);
+  fmt::print(
+      "\nsynthetic map: {} tiles of 30 m ({:.2f} km2), made in {:.1f} s (both stores); {:.1f} MB in the "
+      "database ({:.1f} kB a tile)\n",
+      n, n * 0.0009, made_s, static_cast<double>(size) / 1e6, static_cast<double>(size) / n / 1e3);
+  fmt::print("| store | tile read p50 ms | p99 ms |\n|---|---|---|\n");
+  fmt::print("| folder (PNG) | {:.2f} | {:.2f} |\n| PostgreSQL | {:.2f} | {:.2f} |\n", f.first, f.second,
+             d.first, d.second);
+  pm::PgConnection(server).exec(fmt::format("DROP DATABASE fleet_bench_large_{}", ::getpid()));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<int> fleet{1, 2, 4, 8};
   int route = 200;
+  int large = 2500;  // tiles of the synthetic map of the fetch latency (0: not measured)
   std::string uri;
   fs::path work;
   for (int i = 1; i < argc; ++i) {
@@ -133,11 +198,14 @@ int main(int argc, char** argv) {
       route = std::stoi(argv[++i]);
     } else if (a == "--uri" && has) {
       uri = argv[++i];
+    } else if (a == "--large-tiles" && has) {
+      large = std::stoi(argv[++i]);
     } else if (a == "--work" && has) {
       work = argv[++i];
     } else {
       fmt::print(stderr,
-                 "usage: fleet_bench [--vehicles 1,2,4,8] [--route-length M] [--uri URI] [--work DIR]\n");
+                 "usage: fleet_bench [--vehicles 1,2,4,8] [--route-length M] [--large-tiles N] [--uri URI] "
+                 "[--work DIR]\n");
       return 64;
     }
   }
@@ -189,11 +257,7 @@ int main(int argc, char** argv) {
                  static_cast<double>(f.written) / f.wall_s, f.drives_lost);
       // A database of its own per case, the map pushed into it.
       const std::string name = fmt::format("fleet_bench_{}_{}", ::getpid(), n);
-      pm::PgConnection(uri).exec("CREATE DATABASE " + name);
-      std::string db = uri;
-      const auto slash = db.find('/', db.find("://") + 3);
-      const auto q = db.find('?', slash);
-      db.replace(slash + 1, (q == std::string::npos ? db.size() : q) - slash - 1, name);
+      const std::string db = new_database(uri, name);
       if (run(fmt::format("map push {} '{}'", map.string(), db)) != 0)
         throw std::runtime_error("push failed");
       Case d = drive_fleet(db, sim, work / fmt::format("runs-db{}", n), n, false);
@@ -204,6 +268,7 @@ int main(int argc, char** argv) {
       if (d.drives_lost || d.cells_lost || f.drives_lost) status = 1;
       pm::PgConnection(uri).exec("DROP DATABASE " + name);
     }
+    if (large > 0) fetch_latency(uri, work, large);
   } catch (const std::exception& e) {
     fmt::print(stderr, "fleet_bench: {}\n", e.what());
     status = 1;
