@@ -4,7 +4,10 @@
 #include "perennial/map/pg_map_store.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
 #include <random>
 #include <thread>
 
@@ -97,6 +100,34 @@ TEST(PgMapStore, AnUpdateIsInvisibleUntilItsCommitAndNothingOfAnAbandonedOne) {
   EXPECT_EQ(after.generation(), 1);
   EXPECT_EQ(after.load({0, 0})->occupancy[0], 20);
   EXPECT_EQ(after.list().size(), 1u);
+}
+
+// A vehicle killed in the middle of its drive (kill -9: no destructor, no rollback sent): its staged tiles
+// were in its own connection's temporary table, which the server drops with the connection.
+TEST(PgMapStore, AVehicleKilledMidDriveCommitsNothing) {
+  const std::string uri = testing::PgTestServer::get().fresh_database();
+  TileStore base = TileStore::create(uri, small_map());
+  drive(base, {filled({0, 0}, 20)}, "base");
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // the vehicle: its own connection, tiles staged, then killed before its commit
+    TileStore car = TileStore::open(uri);
+    car.begin_update();
+    car.stage_occupancy(filled({0, 0}, 90));
+    car.stage_occupancy(filled({4, 4}, 90));
+    ::raise(SIGKILL);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const TileStore after = TileStore::open(uri);
+  EXPECT_EQ(after.generation(), 1);
+  EXPECT_EQ(after.load({0, 0})->occupancy[0], 20);
+  EXPECT_FALSE(after.load({4, 4}).has_value());
+  // The next vehicle commits as if nothing happened, its change onto generation 1 alone.
+  TileStore next = TileStore::open(uri);
+  EXPECT_EQ(drive(next, {filled({0, 0}, 30)}, "next"), 2);
+  EXPECT_EQ(TileStore::open(uri).load({0, 0})->occupancy[0], 30);
 }
 
 TEST(PgMapStore, TwoDrivesOnTheSameGenerationAddTheirChangesToTheHead) {
