@@ -29,6 +29,10 @@ std::int64_t PgResult::integer(int row, int col) const {
   return std::strtoll(PQgetvalue(r_, row, col), nullptr, 10);
 }
 std::vector<std::uint8_t> PgResult::bytes(int row, int col) const {
+  if (PQfformat(r_, col) == 1) {  // binary rows: the bytes as they are
+    const auto* p = reinterpret_cast<const std::uint8_t*>(PQgetvalue(r_, row, col));
+    return std::vector<std::uint8_t>(p, p + PQgetlength(r_, row, col));
+  }
   std::size_t n = 0;
   unsigned char* raw = PQunescapeBytea(reinterpret_cast<const unsigned char*>(PQgetvalue(r_, row, col)), &n);
   if (!raw) throw std::bad_alloc();
@@ -57,6 +61,14 @@ PgConnection::~PgConnection() {
 bool PgConnection::ok() const { return c_ && PQstatus(c_) == CONNECTION_OK; }
 
 PgResult PgConnection::exec(const std::string& sql, const std::vector<PgParam>& params) {
+  return run(sql, params, 0);
+}
+
+PgResult PgConnection::exec_binary(const std::string& sql, const std::vector<PgParam>& params) {
+  return run(sql, params, 1);
+}
+
+PgResult PgConnection::run(const std::string& sql, const std::vector<PgParam>& params, int result_format) {
   std::vector<const char*> values(params.size());
   std::vector<int> lengths(params.size()), formats(params.size());
   for (std::size_t i = 0; i < params.size(); ++i) {
@@ -65,7 +77,7 @@ PgResult PgConnection::exec(const std::string& sql, const std::vector<PgParam>& 
     formats[i] = params[i].binary ? 1 : 0;
   }
   PgResult r(PQexecParams(c_, sql.c_str(), static_cast<int>(params.size()), nullptr, values.data(),
-                          lengths.data(), formats.data(), 0));
+                          lengths.data(), formats.data(), result_format));
   pg_result* raw = r.get();
   const ExecStatusType st = raw ? PQresultStatus(raw) : PGRES_FATAL_ERROR;
   if (st != PGRES_COMMAND_OK && st != PGRES_TUPLES_OK) {

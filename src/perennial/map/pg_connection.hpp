@@ -60,11 +60,15 @@ class PgConnection {
 
   /// Runs one statement; throws PgError (an InputError) with the server's message and the SQLSTATE.
   PgResult exec(const std::string& sql, const std::vector<PgParam>& params = {});
+  /// The same with the rows in binary format: bytea columns come as they are (no hex text to decode);
+  /// for queries of bytea columns only (integer() reads text).
+  PgResult exec_binary(const std::string& sql, const std::vector<PgParam>& params);
   [[nodiscard]] const std::string& name() const { return name_; }
   /// False once the server went away (the next exec fails).
   [[nodiscard]] bool ok() const;
 
  private:
+  PgResult run(const std::string& sql, const std::vector<PgParam>& params, int result_format);
   pg_conn* c_ = nullptr;
   std::string name_;  ///< the URI with the password hidden
 };

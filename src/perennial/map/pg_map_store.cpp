@@ -148,16 +148,27 @@ bool PgMapStore::has_generation(std::int64_t n) {
 }
 
 std::optional<std::vector<std::uint8_t>> PgMapStore::occupancy(TileKey k, std::int64_t generation) {
-  const PgResult r = conn_->exec(
-      "SELECT occupancy FROM perennial_tile WHERE ix = $1 AND iy = $2 AND generation <= $3 "
-      "ORDER BY generation DESC LIMIT 1",
+  return tile(k, generation).first;
+}
+
+std::pair<std::optional<std::vector<std::uint8_t>>, std::optional<std::vector<std::uint8_t>>>
+PgMapStore::tile(TileKey k, std::int64_t generation) {
+  // One round trip for both layers, the bytes in binary (a tile miss of the cache while driving).
+  const PgResult r = conn_->exec_binary(
+      "SELECT (SELECT occupancy FROM perennial_tile WHERE ix = $1 AND iy = $2 AND generation <= $3 "
+      "ORDER BY generation DESC LIMIT 1), (SELECT fixed FROM perennial_mask WHERE ix = $1 AND iy = $2)",
       {PgParam::integer(k.x), PgParam::integer(k.y), PgParam::integer(generation)});
-  if (r.rows() == 0 || r.is_null(0, 0)) return std::nullopt;
-  std::vector<std::uint8_t> v = r.bytes(0, 0);
-  if (v.size() != static_cast<std::size_t>(side_) * side_)
+  const std::size_t cells = static_cast<std::size_t>(side_) * side_;
+  std::pair<std::optional<std::vector<std::uint8_t>>, std::optional<std::vector<std::uint8_t>>> out;
+  if (!r.is_null(0, 0)) out.first = r.bytes(0, 0);
+  if (!r.is_null(0, 1)) out.second = r.bytes(0, 1);
+  if (out.first && out.first->size() != cells)
     throw InputError(fmt::format("{}: tile ({}, {}) of generation <= {} has {} cells, the map's tiles {}",
-                                 name(), k.x, k.y, generation, v.size(), side_ * side_));
-  return v;
+                                 name(), k.x, k.y, generation, out.first->size(), cells));
+  if (out.second && out.second->size() != cells)
+    throw InputError(fmt::format("{}: mask ({}, {}) has {} cells, the map's tiles {}", name(), k.x, k.y,
+                                 out.second->size(), cells));
+  return out;
 }
 
 std::optional<std::vector<std::uint8_t>> PgMapStore::mask(TileKey k) {

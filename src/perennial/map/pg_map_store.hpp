@@ -57,6 +57,9 @@ class PgMapStore {
   /// The occupancy of a tile at generation G (std::nullopt: no such tile at G).
   [[nodiscard]] std::optional<std::vector<std::uint8_t>> occupancy(TileKey key, std::int64_t generation);
   [[nodiscard]] std::optional<std::vector<std::uint8_t>> mask(TileKey key);
+  /// Both layers of a tile at generation G in one query: (occupancy, mask).
+  [[nodiscard]] std::pair<std::optional<std::vector<std::uint8_t>>, std::optional<std::vector<std::uint8_t>>>
+  tile(TileKey key, std::int64_t generation);
   /// Tiles with occupancy at G or a mask, sorted.
   [[nodiscard]] std::vector<TileKey> list(std::int64_t generation);
   void save_mask(TileKey key, const std::vector<std::uint8_t>& fixed);

@@ -196,8 +196,8 @@ bool TileStore::has_mask(TileKey key) const {
 }
 
 std::optional<Tile> TileStore::load_database(TileKey key, bool staged) const {
-  auto occ = staged ? db_->staged(key) : db_->occupancy(key, generation_);
-  auto fixed = db_->mask(key);
+  auto [occ, fixed] = db_->tile(key, generation_);
+  if (staged) occ = db_->staged(key);
   if (!occ && !fixed) return std::nullopt;
   Tile tile = Tile::unknown(key, grid_.cells_per_side());
   if (occ) tile.occupancy = std::move(*occ);
