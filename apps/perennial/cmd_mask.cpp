@@ -138,7 +138,8 @@ const RegisterCommand kRegisterMask([](CLI::App& app) {
   auto args = std::make_shared<MaskArgs>();
   auto* geo = mask->add_subcommand(
       "from-geojson", "Rasterise polygons, lines (width_m) and points (radius_m) of a GeoJSON file");
-  geo->add_option("MAP,--map", args->map_dir, "Map folder (with map.yaml) or database (postgresql://...)")->required();
+  geo->add_option("MAP,--map", args->map_dir, "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   geo->add_option("FILE", args->geojson, "GeoJSON in WGS84 longitude/latitude")
       ->required()
       ->check(CLI::ExistingFile);
@@ -156,7 +157,7 @@ const RegisterCommand kRegisterMask([](CLI::App& app) {
       "learn",
       "Learn each cell's stationarity from day folders (statistics kept in MAP/stationarity) and rewrite the "
       "mask tiles from it: cells occupied on nearly every day they are seen become fixed");
-  learn->add_option("MAP,--map", learn_args->map_dir, "Map folder (with map.yaml) or database (postgresql://...)")->required();
+  learn->add_option("MAP,--map", learn_args->map_dir, "Map folder (with map.yaml)")->required();
   learn
       ->add_option("DAY,--dataset", learn_args->days,
                    "Day folders (pcap, CAN, IMU, GPS) or ROS bags / MCAP files")
@@ -185,7 +186,9 @@ const RegisterCommand kRegisterMask([](CLI::App& app) {
   auto eval_args = std::make_shared<MaskEvaluateArgs>();
   auto* eval = mask->add_subcommand(
       "evaluate", "Precision and recall of MAP's mask against a simulated world's structures");
-  eval->add_option("MAP,--map", eval_args->map_dir, "Map folder (with map.yaml) or database (postgresql://...)")->required();
+  eval->add_option("MAP,--map", eval_args->map_dir,
+                   "Map folder (with map.yaml) or database (postgresql://...)")
+      ->required();
   eval->add_option("--truth", eval_args->truth,
                    "A campaign or world folder, a world.yaml, or a fixed-structure GeoJSON")
       ->required()
