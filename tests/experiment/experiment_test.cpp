@@ -70,7 +70,10 @@ TEST(Experiment, TwoShortDaysWriteSummaryRunsMapsAndReport) {
   EXPECT_NE(r.output.find("time taken"), std::string::npos);
   // Long work says what it does and how long is left, from the days' own pace: nothing left after the last.
   EXPECT_NE(r.output.find("building the day-1 map from"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("simulated day-02 (2/2)"), std::string::npos) << r.output;
+  // The two days are simulated in parallel: either can be the second done.
+  EXPECT_TRUE(r.output.find("simulated day-02 (2/2)") != std::string::npos ||
+              r.output.find("simulated day-01 (2/2)") != std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find(" s left]"), std::string::npos) << r.output;
   const std::size_t last_day = r.output.find("day  2/2");
   ASSERT_NE(last_day, std::string::npos) << r.output;
