@@ -1,10 +1,12 @@
 // perennial experiment [--days 23] [--seed S] [--world FILE] [--cases 1,2,3,4] [--out DIR]
+//                      [--worlds N [--first-world-seed S] [--no-default-world] [--shape any|rectangle|L]]
 #include <fmt/format.h>
 
 #include <iostream>
 
 #include "command_registry.hpp"
 #include "perennial/experiment/experiment.hpp"
+#include "perennial/experiment/many_worlds.hpp"
 
 namespace perennial::cli {
 namespace {
@@ -29,8 +31,24 @@ void run(experiment::ExperimentOptions& o, const std::string& world) {
   fmt::print("\nwrote {}\n      {}\n", r.summary_csv.string(), r.report_html.string());
 }
 
+/// Days per world of a many-worlds run when --days is not given: few, so 11 worlds fit in a sane time on
+/// 2 cores; the learned mask needs 3 observed days before it marks anything, so day 4 on use it.
+constexpr int kManyWorldsDays = 6;
+
+void run_worlds(experiment::ManyWorldsOptions& m, const experiment::ExperimentOptions& o, bool days_given) {
+  m.experiment = o;
+  if (!days_given) m.experiment.days = kManyWorldsDays;
+  m.experiment.command_line = command_line();
+  m.experiment.log = [](const std::string& line) { std::cerr << line << std::endl; };
+  const experiment::ManyWorldsResult r = experiment::run_many_worlds(m);
+  fmt::print("\n{}\n{} world(s) x {} day(s) in {:.0f} s\nwrote {}\n      {}\n",
+             experiment::many_worlds_markdown(r.rows), m.worlds + (m.include_default ? 1 : 0),
+             m.experiment.days, r.seconds, r.csv.string(), r.markdown.string());
+}
+
 const RegisterCommand kRegisterExperiment([](CLI::App& app) {
   auto o = std::make_shared<experiment::ExperimentOptions>();
+  auto m = std::make_shared<experiment::ManyWorldsOptions>();
   auto world = std::make_shared<std::string>();
   auto* cmd = app.add_subcommand(
       "experiment",
@@ -54,7 +72,26 @@ const RegisterCommand kRegisterExperiment([](CLI::App& app) {
       ->check(CLI::IsMember({"chain", "truth"}))
       ->capture_default_str();
   cmd->add_flag("!--no-reuse", o->reuse_simulation, "Simulate again even if the days on disk match");
-  cmd->callback([o, world] { run(*o, *world); });
+  auto* worlds =
+      cmd->add_option("--worlds", m->worlds,
+                      "Run over the default lot and N generated lots (`perennial world generate`), "
+                      "each in OUT/<world>/, and write OUT/many_worlds.{csv,md} (--days default 6)");
+  auto* first = cmd->add_option("--first-world-seed", m->first_world_seed,
+                                "With --worlds: seed of the first generated lot (then +1, +2...)")
+                    ->check(perennial::cli::non_negative_integer());
+  auto* no_default = cmd->add_flag("!--no-default-world", m->include_default,
+                                   "With --worlds: only the generated lots, not the default one");
+  auto* shape = cmd->add_option("--shape", m->generator.shape, "With --worlds: rectangle, L or any")
+                    ->check(CLI::IsMember({"any", "rectangle", "L"}));
+  for (auto* opt : {first, no_default, shape}) opt->needs(worlds);
+  cmd->callback([o, m, world, cmd] {
+    if (cmd->count("--worlds")) {
+      if (!world->empty()) throw CLI::ValidationError("--world", "--worlds generates its own worlds");
+      run_worlds(*m, *o, cmd->count("--days") > 0);
+    } else {
+      run(*o, *world);
+    }
+  });
 });
 
 }  // namespace

@@ -1,6 +1,6 @@
 // perennial mask from-geojson MAP FILE: rasterises a fixed-structure GeoJSON onto the map's mask tiles.
 // perennial mask learn MAP DAY...: learns each cell's stationarity from the drives and writes the mask.
-// perennial mask evaluate MAP --truth WORLD|GEOJSON: precision and recall of the map's mask.
+// perennial mask evaluate MAP --truth WORLD|GEOJSON [--explain]: precision and recall of the map's mask.
 #include <fmt/format.h>
 
 #include <filesystem>
@@ -9,6 +9,7 @@
 #include "command_registry.hpp"
 #include "perennial/core/error.hpp"
 #include "perennial/evaluation/tum.hpp"
+#include "perennial/experiment/mask_false_positives.hpp"
 #include "perennial/localization/day_inputs.hpp"
 #include "perennial/map/fixed_mask.hpp"
 #include "perennial/map/mask_evaluation.hpp"
@@ -97,6 +98,7 @@ void run_learn(const MaskLearnArgs& a) {
 struct MaskEvaluateArgs {
   std::string map_dir;
   std::string truth;
+  bool explain = false;
   map::MaskEvaluationOptions options;
 };
 
@@ -121,6 +123,17 @@ void run_evaluate(const MaskEvaluateArgs& a) {
       if (!fixed_ids.count(f.id)) other.push_back(f.polygon);
   } else {
     fixed = map::mask_shape_polygons(map::read_mask_geojson(a.truth, store.metadata().georeference));
+  }
+  if (a.explain) {
+    if (!fs::exists(fs::path(a.truth) / "manifest.yaml"))
+      throw OptionsError(
+          fmt::format("mask evaluate --explain: --truth {} is not a campaign folder (with "
+                      "manifest.yaml): the parked cars come from its days",
+                      a.truth));
+    const simulation::World world = simulation::read_world_yaml(world_yaml);
+    fmt::print("mask of {}: {}\n", a.map_dir,
+               experiment::describe(experiment::explain_mask(
+                   store, world, experiment::campaign_day_plans(a.truth, world), a.options.tolerance_m)));
   }
   const map::MaskEvaluation e = map::evaluate_mask(store, fixed, other, a.options);
   fmt::print(
@@ -193,6 +206,9 @@ const RegisterCommand kRegisterMask([](CLI::App& app) {
   eval->add_option("--tolerance", eval_args->options.tolerance_m,
                    "A mask cell this close to a footprint belongs to it [m]")
       ->capture_default_str();
+  eval->add_flag("--explain", eval_args->explain,
+                 "Also say what the mask's cells lie on: fixed structures, other structures by kind, cars "
+                 "parked on every day of the campaign or some, nothing (--truth: a campaign folder)");
   eval->callback([eval_args] { run_evaluate(*eval_args); });
 });
 
