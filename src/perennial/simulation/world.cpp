@@ -13,6 +13,17 @@
 #include "perennial/simulation/random.hpp"
 
 namespace perennial::simulation {
+BoxShape axis_aligned_box(double x0, double y0, double x1, double y1, double z_min, double z_max) {
+  return BoxShape{{0.5 * (x0 + x1), 0.5 * (y0 + y1)}, 0.0, x1 - x0, y1 - y0, z_min, z_max};
+}
+
+std::vector<Shape> street_light_shapes(double x, double y, double arm_yaw) {
+  const double h = 6.5;
+  return {
+      CylinderShape{{x, y}, 0.09, 0.0, h},
+      BoxShape{{x + 0.6 * std::cos(arm_yaw), y + 0.6 * std::sin(arm_yaw)}, arm_yaw, 1.2, 0.3, h - 0.25, h}};
+}
+
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -45,9 +56,8 @@ constexpr std::array<MaterialName, 10> kMaterialNames{{{Material::kAsphalt, "asp
                                                        {Material::kRubber, "rubber"},
                                                        {Material::kClothes, "clothes"}}};
 
-/// A box from its axis-aligned extent.
 BoxShape aabb(double x0, double y0, double x1, double y1, double z0, double z1) {
-  return BoxShape{{0.5 * (x0 + x1), 0.5 * (y0 + y1)}, 0.0, x1 - x0, y1 - y0, z0, z1};
+  return axis_aligned_box(x0, y0, x1, y1, z0, z1);
 }
 
 struct Builder {
@@ -73,12 +83,7 @@ struct Builder {
         "canopy");
   }
   void street_light(double x, double y, double arm_yaw) {
-    const double h = 6.5;
-    add(StructureKind::kStreetLight, true, Material::kMetal,
-        {CylinderShape{{x, y}, 0.09, 0.0, h},
-         BoxShape{
-             {x + 0.6 * std::cos(arm_yaw), y + 0.6 * std::sin(arm_yaw)}, arm_yaw, 1.2, 0.3, h - 0.25, h}},
-        "light");
+    add(StructureKind::kStreetLight, true, Material::kMetal, street_light_shapes(x, y, arm_yaw), "light");
   }
   void post(double x, double y, double r, double h) {
     add(StructureKind::kPost, true, Material::kMetal, {CylinderShape{{x, y}, r, 0.0, h}}, "post");

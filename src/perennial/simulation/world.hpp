@@ -94,6 +94,11 @@ struct World {
   [[nodiscard]] Georeference georeference() const { return Georeference(origin); }
 };
 
+/// A box with a vertical axis from its axis-aligned extent.
+BoxShape axis_aligned_box(double x0, double y0, double x1, double y1, double z_min, double z_max);
+/// A street light: a 6.5 m pole (radius 0.09 m) and a 1.2 m arm under its top, pointing `arm_yaw`.
+std::vector<Shape> street_light_shapes(double x, double y, double arm_yaw);
+
 /// The built-in lot, modelled on the paper's site: a 140 m central alley between two rows of spaces,
 /// a second parking area along the north road, buildings around, trees, street lights, posts, kerbs, bushes.
 World default_world();

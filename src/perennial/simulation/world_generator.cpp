@@ -15,10 +15,6 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-BoxShape aabb(double x0, double y0, double x1, double y1, double z0, double z1) {
-  return BoxShape{{0.5 * (x0 + x1), 0.5 * (y0 + y1)}, 0.0, x1 - x0, y1 - y0, z0, z1};
-}
-
 /// The generator's draws: our own uniform (std distributions differ between standard libraries, and the
 /// same seed must give the same file everywhere).
 struct Draw {
@@ -38,7 +34,8 @@ struct Lot {
     w.structures.push_back({fmt::format("{}-{:03d}", prefix, ++counter), kind, fixed, m, std::move(shapes)});
   }
   void kerb(double x0, double y0, double x1, double y1) {
-    add(StructureKind::kKerb, false, Material::kConcrete, {aabb(x0, y0, x1, y1, 0.0, 0.14)}, "kerb");
+    add(StructureKind::kKerb, false, Material::kConcrete, {axis_aligned_box(x0, y0, x1, y1, 0.0, 0.14)},
+        "kerb");
   }
   /// Kerb segments of 20-30 m with 1 m gaps (pedestrian crossings) along y in [y0, y1], x in [x0, x1].
   void kerb_line(double x0, double x1, double y0, double y1) {
@@ -60,18 +57,13 @@ struct Lot {
         "canopy");
   }
   void street_light(double x, double y, double arm_yaw) {
-    const double h = 6.5;
-    add(StructureKind::kStreetLight, true, Material::kMetal,
-        {CylinderShape{{x, y}, 0.09, 0.0, h},
-         BoxShape{
-             {x + 0.6 * std::cos(arm_yaw), y + 0.6 * std::sin(arm_yaw)}, arm_yaw, 1.2, 0.3, h - 0.25, h}},
-        "light");
+    add(StructureKind::kStreetLight, true, Material::kMetal, street_light_shapes(x, y, arm_yaw), "light");
   }
   void post(double x, double y, double r, double h) {
     add(StructureKind::kPost, true, Material::kMetal, {CylinderShape{{x, y}, r, 0.0, h}}, "post");
   }
   void hedge(double x0, double y0, double x1, double y1, double h) {
-    add(StructureKind::kWall, false, Material::kFoliage, {aabb(x0, y0, x1, y1, 0.0, h)}, "hedge");
+    add(StructureKind::kWall, false, Material::kFoliage, {axis_aligned_box(x0, y0, x1, y1, 0.0, h)}, "hedge");
   }
   void bush(double x, double y, double length, double width, double h) {
     add(StructureKind::kBush, false, Material::kFoliage, {BoxShape{{x, y}, 0.0, length, width, 0.0, h}},
@@ -80,7 +72,7 @@ struct Lot {
   void building(double x0, double y0, double x1, double y1, Range height) {
     if (x1 - x0 < 4.0 || y1 - y0 < 4.0) return;  // no room left there
     const Material m = draw.chance(0.35) ? Material::kBrick : Material::kConcrete;
-    add(StructureKind::kBuilding, true, m, {aabb(x0, y0, x1, y1, 0.0, draw(height))}, "building");
+    add(StructureKind::kBuilding, true, m, {axis_aligned_box(x0, y0, x1, y1, 0.0, draw(height))}, "building");
   }
   /// `count` spaces side by side along +x from x = 0, long axis `yaw` (+-pi/2), centre line y.
   void row(const std::string& area, int count, double width, double length, double y, double yaw) {
