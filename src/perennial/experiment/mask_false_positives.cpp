@@ -14,8 +14,8 @@ namespace perennial::experiment {
 
 MaskCellBreakdown explain_mask(const map::TileStore& store, const simulation::World& world,
                                const std::vector<simulation::DayPlan>& days, double tolerance_m) {
-  std::vector<map::Polygon> fixed;
-  std::map<std::string, std::vector<map::Polygon>> by_kind;
+  std::vector<Polygon> fixed;
+  std::map<std::string, std::vector<Polygon>> by_kind;
   {
     std::set<std::string> fixed_ids;
     for (const auto& f : simulation::fixed_structure_footprints(world)) {
@@ -27,7 +27,7 @@ MaskCellBreakdown explain_mask(const map::TileStore& store, const simulation::Wo
     for (const auto& f : simulation::structure_footprints(world, -1e9, 1e9))
       if (!fixed_ids.count(f.id)) by_kind[f.kind].push_back(f.polygon);
   }
-  std::vector<std::vector<map::Polygon>> cars(days.size());
+  std::vector<std::vector<Polygon>> cars(days.size());
   for (std::size_t d = 0; d < days.size(); ++d)
     for (const auto& f : simulation::parked_vehicle_footprints(days[d])) cars[d].push_back(f.polygon);
   const map::FootprintSet fixed_fp(fixed);
