@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,6 +20,7 @@
 #include "perennial/filter/odometry.hpp"
 #include "perennial/map/tile_store.hpp"
 #include "perennial/mapping/carmen_motion.hpp"
+#include "perennial/mapping/day_map_inputs.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
@@ -102,11 +104,177 @@ filter::Trajectory read_pose_file(const std::filesystem::path& file) {
   return filter::build_trajectory(rows).trajectory;
 }
 
+namespace {
+
+/// What the scan loop asks of a drive's inputs, in time order: the trajectories held whole (a recording
+/// read up front) or streamed (a day folder, day_map_inputs.hpp).
+struct DriveQueries {
+  double start = 0.0, end = 0.0;                    ///< the odometry's first and last stamps
+  std::function<Pose2(double)> odometry;            ///< clamped to its ends
+  std::function<std::optional<Pose2>(double)> geo;  ///< the filter pose (none outside it)
+  std::function<double(double)> variance;           ///< its position variance (0 outside)
+  std::function<void(double)> forget_before;        ///< no later query is before this
+  /// The frame errors against the truth (empty without one).
+  std::function<void(BuildMapReport&)> truth_errors;
+};
+
+/// The scans of `recording` through MapBuilder, after the drive's checks passed (the map folder is made
+/// here, so a drive refused before leaves none).
+BuildMapReport build_from_queries(const sensor::recording::DriveRecording& recording,
+                                  const std::filesystem::path& map_dir, BuildMapOptions options,
+                                  const std::optional<filter::Trajectory>& given,
+                                  std::span<const sensor::GpsFix> gps, const DriveQueries& q,
+                                  BuildMapReport report) {
+  std::optional<map::TileStore> store;
+  std::optional<map::TileCache> cache;
+  if (!map_dir.empty()) {
+    store.emplace(map::TileStore::create(
+        map_dir,
+        map::MapMetadata{recording.origin ? recording.georeference() : Georeference(), options.grid}));
+    cache.emplace(*store, options.cache);
+    cache->set_commit_info({recording.name, "build-map"});
+  } else {
+    options.builder.project = false;
+  }
+  options.builder.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
+  MapBuilder builder(cache ? &*cache : nullptr, options.builder);
+  if (!given) {  // the RTK fixes themselves, for the elastic chain (chain_smoother.hpp)
+    const Georeference geo = recording.georeference();
+    double last = -std::numeric_limits<double>::infinity();
+    for (const sensor::GpsFix& f : gps) {
+      if (!usable_fix(f, options.fusion.rtk_only) || !(f.stamp > last)) continue;
+      last = f.stamp;
+      const EnuPoint e = geo.to_local({f.latitude_deg, f.longitude_deg, f.altitude_m});
+      const double s2 = 0.5 * (f.sigma_east_m * f.sigma_east_m + f.sigma_north_m * f.sigma_north_m);
+      const double floor2 = options.fusion.min_sigma_m * options.fusion.min_sigma_m;
+      const double k2 = options.fusion.sigma_scale * options.fusion.sigma_scale;
+      builder.add_fix({f.stamp, {e.east, e.north}, std::max(s2, floor2) * k2});
+    }
+  }
+  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, recording.T_car_lidar.isometry());
+  const sensor::VehicleGeometry& v = recording.vehicle;
+  const CarBodyBox body = car_body_box(v.length_m, v.width_m, v.rear_overhang_m, options.car_body_margin_m);
+  bool enough = false;  // max_scans reached: the rest of the recording is read, not used
+  recording.read_revolutions(
+      sensor::Vlp16PcapOptions{},
+      [&](sensor::LidarRevolution&& revolution) {
+        const sensor::LidarRevolution* rev = &revolution;
+        if (enough) return;
+        // Packets come in time order: a sweep asks for nothing before its start (a second of slack for a
+        // sweep starting a little before the one before).
+        q.forget_before(rev->start_time - 1.0);
+        ++report.revolutions;
+        if (!rev->complete) {
+          ++report.incomplete_revolutions;
+          return;
+        }
+        ScanInput in;
+        in.scan = ov_builder.build(*rev, q.odometry);
+        if (options.drop_vehicle_points) {
+          const std::size_t before = in.scan.points.size();
+          std::erase_if(in.scan.points, [&](const Point2f& p) { return body.contains(p.x, p.y); });
+          report.vehicle_points_dropped += before - in.scan.points.size();
+        }
+        const double t = in.scan.stamp;
+        in.odometry = q.odometry(t);
+        if (given) {
+          in.given = given->at(t);
+        } else {
+          in.geo = q.geo(t);
+          in.position_variance = q.variance(t);
+        }
+        builder.add(in);
+        enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
+        if (options.progress && report.revolutions % 10 == 0)
+          options.progress(std::clamp((t - q.start) / (q.end - q.start), 0.0, 1.0));
+      },
+      nullptr);
+  builder.finish();
+  report.builder = builder.report();
+  report.loop_scans_in_memory = builder.loop_scans_in_memory();
+  report.poses = builder.frame_poses();
+  if (report.builder.frames > 0) q.truth_errors(report);
+  report.poses = builder.scan_poses();
+  if (store) report.tiles = store->list().size();
+  return report;
+}
+
+/// A day folder's calibration and pcap, its CSVs left on disk (DayMapInputs reads them).
+sensor::recording::DriveRecording day_recording(const std::filesystem::path& dir,
+                                                const sensor::DayDataset& day) {
+  sensor::recording::DriveRecording r;
+  r.path = dir;
+  r.format = "day folder";
+  r.name = dir.filename().string();
+  if (r.name.empty()) r.name = dir.parent_path().filename().string();
+  r.simulated = day.simulated;
+  r.origin = day.origin;
+  r.T_car_lidar = day.T_car_lidar;
+  r.T_car_imu = day.T_car_imu;
+  r.gps_antenna_car_m = day.gps_antenna_car_m;
+  r.vehicle = day.vehicle;
+  r.sensors = day.sensors;
+  r.pcap = day.files.lidar_pcap;
+  r.read_revolutions = [pcap = day.files.lidar_pcap](
+                           const sensor::Vlp16PcapOptions& decode,
+                           const std::function<void(sensor::LidarRevolution&&)>& on_revolution,
+                           sensor::recording::LidarStats*) {
+    sensor::Vlp16PcapReader reader(pcap, decode);
+    while (auto rev = reader.next()) on_revolution(std::move(*rev));
+  };
+  return r;
+}
+
+}  // namespace
+
 BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const std::filesystem::path& map_dir,
-                                  const BuildMapOptions& options) {
+                                  const BuildMapOptions& options_in) {
   const auto t0 = Clock::now();
-  BuildMapReport r =
-      build_map_from_recording(sensor::recording::open_drive_recording(day_dir), map_dir, options);
+  BuildMapOptions options = options_in;
+  options.validate();
+  if (!std::filesystem::is_directory(day_dir) || !std::filesystem::exists(day_dir / "dataset.yaml"))
+    return build_map_from_recording(sensor::recording::open_drive_recording(day_dir), map_dir, options);
+  const sensor::DayDataset day = sensor::load_day_dataset(day_dir);
+  const sensor::recording::DriveRecording recording = day_recording(day_dir, day);
+  options.fusion.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
+  DayMapInputs inputs(day, options.fusion, !options.poses, options.use_filter_speed_scale);
+  std::optional<filter::Trajectory> given;
+  if (options.poses) {
+    given = read_pose_file(*options.poses);
+    options.builder.source = PoseSource::kGiven;
+  }
+  BuildMapReport report;
+  if (!given) {
+    report.fusion = inputs.fusion_report();
+    for (const std::string& w : filter::gps_fusion_warnings(report.fusion))
+      spdlog::warn("{}: {}", recording.path.string(), w);
+  }
+  DriveQueries q;
+  q.start = inputs.start_time();
+  q.end = inputs.end_time();
+  q.odometry = [&](double t) { return inputs.odometry_at(t); };
+  std::size_t held_max = 0;
+  const auto note_held = [&] {
+    const DayMapInputs::Held h = inputs.held();
+    held_max = std::max(held_max, h.odometry_poses + h.rtk_poses + h.variances + h.steps_waiting);
+  };
+  q.geo = [&](double t) {  // once a scan, the inputs read up to it: what they hold then is at its most
+    const std::optional<Pose2> g = inputs.geo_at(t);
+    note_held();
+    return g;
+  };
+  q.variance = [&](double t) { return inputs.variance_at(t); };
+  q.forget_before = [&](double t) {
+    inputs.forget_before(t);
+    note_held();
+  };
+  q.truth_errors = [&](BuildMapReport& r) {
+    const DayMapInputs::TruthErrors e = inputs.truth_errors(r.poses);
+    r.frame_position_error_m = e.position_m;
+    r.frame_yaw_error_rad = e.yaw_rad;
+  };
+  BuildMapReport r = build_from_queries(recording, map_dir, options, given, inputs.gps(), q, std::move(report));
+  r.inputs_held_max = held_max;
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }
@@ -169,82 +337,23 @@ BuildMapReport build_map_from_recording(const sensor::recording::DriveRecording&
   if (odometry.size() < 2)
     throw InputError(fmt::format("{}: no odometry: fewer than two odometry poses", where));
 
-  std::optional<map::TileStore> store;
-  std::optional<map::TileCache> cache;
-  if (!map_dir.empty()) {
-    store.emplace(map::TileStore::create(
-        map_dir,
-        map::MapMetadata{recording.origin ? recording.georeference() : Georeference(), options.grid}));
-    cache.emplace(*store, options.cache);
-    cache->set_commit_info({recording.name, "build-map"});
-  } else {
-    options.builder.project = false;
-  }
-  options.builder.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
-  MapBuilder builder(cache ? &*cache : nullptr, options.builder);
-  if (!given) {  // the RTK fixes themselves, for the elastic chain (chain_smoother.hpp)
-    const Georeference geo = recording.georeference();
-    double last = -std::numeric_limits<double>::infinity();
-    for (const sensor::GpsFix& f : rec.gps) {
-      if (!usable_fix(f, options.fusion.rtk_only) || !(f.stamp > last)) continue;
-      last = f.stamp;
-      const EnuPoint e = geo.to_local({f.latitude_deg, f.longitude_deg, f.altitude_m});
-      const double s2 = 0.5 * (f.sigma_east_m * f.sigma_east_m + f.sigma_north_m * f.sigma_north_m);
-      const double floor2 = options.fusion.min_sigma_m * options.fusion.min_sigma_m;
-      const double k2 = options.fusion.sigma_scale * options.fusion.sigma_scale;
-      builder.add_fix({f.stamp, {e.east, e.north}, std::max(s2, floor2) * k2});
-    }
-  }
-  const sensor::OccupancyVectorBuilder ov_builder(options.occupancy, recording.T_car_lidar.isometry());
-  const auto pose_at = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
-  const sensor::VehicleGeometry& v = recording.vehicle;
-  const CarBodyBox body = car_body_box(v.length_m, v.width_m, v.rear_overhang_m, options.car_body_margin_m);
-  bool enough = false;  // max_scans reached: the rest of the recording is read, not used
-  recording.read_revolutions(
-      sensor::Vlp16PcapOptions{},
-      [&](sensor::LidarRevolution&& revolution) {
-        const sensor::LidarRevolution* rev = &revolution;
-        if (enough) return;
-        ++report.revolutions;
-        if (!rev->complete) {
-          ++report.incomplete_revolutions;
-          return;
-        }
-        ScanInput in;
-        in.scan = ov_builder.build(*rev, pose_at);
-        if (options.drop_vehicle_points) {
-          const std::size_t before = in.scan.points.size();
-          std::erase_if(in.scan.points, [&](const Point2f& p) { return body.contains(p.x, p.y); });
-          report.vehicle_points_dropped += before - in.scan.points.size();
-        }
-        const double t = in.scan.stamp;
-        in.odometry = *odometry.at(t, filter::Extrapolation::kClamp);
-        if (given) {
-          in.given = given->at(t);
-        } else {
-          in.geo = fused.trajectory.at(t);
-          in.position_variance = variance_at(fused.trajectory, fused.position_variance, t);
-        }
-        builder.add(in);
-        enough = options.max_scans > 0 && builder.report().scans >= options.max_scans;
-        if (options.progress && report.revolutions % 10 == 0)
-          options.progress(std::clamp((t - odometry.start_time()) / (odometry.end_time() - odometry.start_time()),
-                                      0.0, 1.0));
-      },
-      nullptr);
-  builder.finish();
-  report.builder = builder.report();
-  report.poses = builder.frame_poses();
-  if (!rec.true_pose.empty()) {
+  DriveQueries q;
+  q.start = odometry.start_time();
+  q.end = odometry.end_time();
+  q.odometry = [&odometry](double t) { return *odometry.at(t, filter::Extrapolation::kClamp); };
+  q.geo = [&fused](double t) { return fused.trajectory.at(t); };
+  q.variance = [&fused](double t) { return variance_at(fused.trajectory, fused.position_variance, t); };
+  q.forget_before = [](double) {};
+  q.truth_errors = [&rec](BuildMapReport& r) {
+    if (rec.true_pose.empty()) return;
     std::vector<filter::TimedPose> truth;
     truth.reserve(rec.true_pose.size());
     for (const sensor::TruePose& p : rec.true_pose) truth.push_back({p.stamp, {p.x, p.y, p.yaw}});
-    fill_truth_errors(report, filter::build_trajectory(truth).trajectory);
-  }
-  report.poses = builder.scan_poses();
-  if (store) report.tiles = store->list().size();
-  report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
-  return report;
+    fill_truth_errors(r, filter::build_trajectory(truth).trajectory);
+  };
+  BuildMapReport r = build_from_queries(recording, map_dir, options, given, rec.gps, q, std::move(report));
+  r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
 }
 
 BuildMapReport build_map_from_carmen(const std::filesystem::path& log_file,

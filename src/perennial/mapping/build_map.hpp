@@ -78,6 +78,11 @@ struct BuildMapReport {
   /// absolute yaw error [rad].
   std::optional<evaluation::Summary> frame_position_error_m;
   std::optional<evaluation::Summary> frame_yaw_error_rad;
+  /// Day folders (read as the drive goes, day_map_inputs.hpp): the most odometry, filter and variance
+  /// samples held at once, and the loop-closure scans held in memory at the end (past_frames.hpp): a few
+  /// scans' worth and 0, whatever the drive's length (a recording read up front: 0 and its scans' count).
+  std::size_t inputs_held_max = 0;
+  std::size_t loop_scans_in_memory = 0;
   CarmenReport carmen;                    ///< carmen logs
   std::size_t carmen_stamps_retimed = 0;  ///< scans on the drive clock, not their stamp (carmen_motion.hpp)
   std::size_t carmen_steps_reversed = 0;  ///< odometry steps driven backwards by the ODOM velocity

@@ -201,7 +201,7 @@ void MapBuilder::close_elastic(bool last) {
     frame_poses_[buffer_[i].output_index].pose = buffer_[i].pose;
     project(buffer_[i]);
     if (options_.loop_closures && buffer_[i].scan.stamp >= last_past_stamp_ + options_.loop_period_s) {
-      past_.push_back({buffer_[i].scan, buffer_[i].pose});
+      past_.push(buffer_[i].scan, buffer_[i].pose);
       last_past_stamp_ = buffer_[i].scan.stamp;
     }
   }
@@ -218,10 +218,11 @@ void MapBuilder::close_elastic(bool last) {
 void MapBuilder::close_loop(const Frame& f) {
   const double t = f.scan.stamp;
   if (t < last_loop_stamp_ + options_.loop_period_s) return;
-  const PastFrame* best = nullptr;
+  const std::vector<PastFrames::Entry>& past = past_.entries();
+  const PastFrames::Entry* best = nullptr;
   double best_d = options_.loop_radius_m;
-  for (const PastFrame& p : past_) {
-    if (p.scan.stamp > t - options_.loop_min_age_s) break;  // past_ is in time order
+  for (const PastFrames::Entry& p : past) {
+    if (p.stamp > t - options_.loop_min_age_s) break;  // past_ is in time order
     const double d = std::hypot(p.pose.x - f.pose.x, p.pose.y - f.pose.y);
     if (d < best_d) best_d = d, best = &p;
   }
@@ -233,7 +234,8 @@ void MapBuilder::close_loop(const Frame& f) {
   const Pose2 predicted = best->pose.inverse().compose(f.pose);
   const double sxy = 0.1, syaw = 0.02;
   const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
-  const matching::ReferenceFrame ref = matching::ReferenceFrame::build(best->scan, options_.scan_to_scan);
+  const matching::ReferenceFrame ref = matching::ReferenceFrame::build(
+      past_.scan(static_cast<std::size_t>(best - past.data())), options_.scan_to_scan);
   const matching::MatchResult m = loop_matcher_.match(ref, f.scan, predicted, cov, loop_rng_);
   if (!m.accepted) return;
   if (std::hypot(m.pose.x - predicted.x, m.pose.y - predicted.y) > options_.loop_gate_m) return;

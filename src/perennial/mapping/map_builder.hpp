@@ -42,6 +42,7 @@
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/tile_cache.hpp"
 #include "perennial/mapping/chain_smoother.hpp"
+#include "perennial/mapping/past_frames.hpp"
 #include "perennial/mapping/relaxation.hpp"
 #include "perennial/matching/scan_to_scan.hpp"
 
@@ -201,6 +202,8 @@ class MapBuilder {
   /// The frames' final poses.
   [[nodiscard]] const std::vector<filter::TimedPose>& frame_poses() const { return frame_poses_; }
   [[nodiscard]] const MapBuilderReport& report() const { return report_; }
+  /// Loop-closure scans held in memory (0 while their temporary file works), for memory checks.
+  [[nodiscard]] std::size_t loop_scans_in_memory() const { return past_.scans_in_memory(); }
 
  private:
   struct Frame {
@@ -235,11 +238,7 @@ class MapBuilder {
   std::mt19937_64 rng_;
   matching::ScanToScanMatcher loop_matcher_;
   std::mt19937_64 loop_rng_;  ///< its own stream: with no loop found the chain's matches are unchanged
-  struct PastFrame {          ///< a final frame kept for loop closures (its scan, not its 2.5 MB grid)
-    OccupancyVector scan;
-    Pose2 pose;
-  };
-  std::vector<PastFrame> past_;
+  PastFrames past_;  ///< the final frames kept for loop closures (their scans on disk, past_frames.hpp)
   double last_past_stamp_ = -std::numeric_limits<double>::infinity();
   double last_loop_stamp_ = -std::numeric_limits<double>::infinity();
   double last_gps_fix_stamp_ = -std::numeric_limits<double>::infinity();
