@@ -62,7 +62,8 @@ TEST(BuildMapStream, DayFolderEqualsTheDayReadUpFrontInBoundedInputs) {
   EXPECT_EQ(a.frame_position_error_m->max, b.frame_position_error_m->max);
   EXPECT_EQ(a.frame_yaw_error_rad->std, b.frame_yaw_error_rad->std);
   EXPECT_EQ(a.builder.loop_closures, b.builder.loop_closures);
-  EXPECT_GT(a.builder.loop_closures + a.builder.loop_matches, 0u) << "no loop tried: the spill is not exercised";
+  EXPECT_GT(a.builder.loop_closures + a.builder.loop_matches, 0u)
+      << "no loop tried: the spill is not exercised";
   EXPECT_EQ(a.builder.cells_changed, b.builder.cells_changed);
   EXPECT_EQ(a.fusion.fixes_total, b.fusion.fixes_total);
   EXPECT_EQ(a.fusion.fixes_outside_odometry, b.fusion.fixes_outside_odometry);

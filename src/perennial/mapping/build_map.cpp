@@ -217,7 +217,7 @@ sensor::recording::DriveRecording day_recording(const std::filesystem::path& dir
   r.pcap = day.files.lidar_pcap;
   r.read_revolutions = [pcap = day.files.lidar_pcap](
                            const sensor::Vlp16PcapOptions& decode,
-                           const std::function<void(sensor::LidarRevolution&&)>& on_revolution,
+                           const std::function<void(sensor::LidarRevolution &&)>& on_revolution,
                            sensor::recording::LidarStats*) {
     sensor::Vlp16PcapReader reader(pcap, decode);
     while (auto rev = reader.next()) on_revolution(std::move(*rev));
@@ -273,7 +273,8 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
     r.frame_position_error_m = e.position_m;
     r.frame_yaw_error_rad = e.yaw_rad;
   };
-  BuildMapReport r = build_from_queries(recording, map_dir, options, given, inputs.gps(), q, std::move(report));
+  BuildMapReport r =
+      build_from_queries(recording, map_dir, options, given, inputs.gps(), q, std::move(report));
   r.inputs_held_max = held_max;
   r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;

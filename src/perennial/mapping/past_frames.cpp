@@ -28,12 +28,12 @@ bool PastFrames::write(const OccupancyVector& s) {
   std::array<double, kHead> head{s.stamp, s.sensor_origin_car.x, s.sensor_origin_car.y};
   for (int i = 0; i < 9; ++i) head[3 + static_cast<std::size_t>(i)] = s.pose_covariance(i / 3, i % 3);
   const std::array<std::uint64_t, 2> counts{s.points.size(), s.free_from.size()};
-  const bool ok = std::fseek(file_, end_, SEEK_SET) == 0 &&
-                  std::fwrite(head.data(), sizeof(double), head.size(), file_) == head.size() &&
-                  std::fwrite(counts.data(), sizeof(std::uint64_t), 2, file_) == 2 &&
-                  std::fwrite(s.points.data(), sizeof(Point2f), s.points.size(), file_) == s.points.size() &&
-                  std::fwrite(s.free_from.data(), sizeof(float), s.free_from.size(), file_) ==
-                      s.free_from.size();
+  const bool ok =
+      std::fseek(file_, end_, SEEK_SET) == 0 &&
+      std::fwrite(head.data(), sizeof(double), head.size(), file_) == head.size() &&
+      std::fwrite(counts.data(), sizeof(std::uint64_t), 2, file_) == 2 &&
+      std::fwrite(s.points.data(), sizeof(Point2f), s.points.size(), file_) == s.points.size() &&
+      std::fwrite(s.free_from.data(), sizeof(float), s.free_from.size(), file_) == s.free_from.size();
   if (!ok) {  // a full /tmp: this and the later scans in memory (the ones written stay readable)
     no_file_ = true;
     return false;
@@ -71,7 +71,8 @@ OccupancyVector PastFrames::scan(std::size_t i) const {
     ok = std::fread(s.points.data(), sizeof(Point2f), counts[0], file_) == counts[0] &&
          std::fread(s.free_from.data(), sizeof(float), counts[1], file_) == counts[1];
   }
-  if (!ok) throw std::runtime_error("map builder: cannot read back a loop-closure scan from its temporary file");
+  if (!ok)
+    throw std::runtime_error("map builder: cannot read back a loop-closure scan from its temporary file");
   return s;
 }
 
