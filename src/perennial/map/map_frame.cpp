@@ -58,9 +58,18 @@ void trace_free(MapFrame& f, double ax, double ay, double bx, double by) {
 MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car,
                          const MapFrameOptions& options) {
   MapFrame f;
+  build_map_frame(grid, scan, T_map_car, options, f);
+  return f;
+}
+
+void build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car,
+                     const MapFrameOptions& options, MapFrame& f) {
+  // The hits in the map frame, per thread, reused from scan to scan (as f's cells are: see the header).
+  thread_local std::vector<Vec2> hits;
+  thread_local std::vector<float> from;
+  hits.clear();
+  from.clear();
   const Vec2 sensor = T_map_car.apply(scan.sensor_origin_car);
-  std::vector<Vec2> hits;
-  std::vector<float> from;
   hits.reserve(scan.points.size());
   const bool has_from = scan.free_from.size() == scan.points.size();
   double min_x = sensor.x, max_x = sensor.x, min_y = sensor.y, max_y = sensor.y;
@@ -113,7 +122,6 @@ MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, cons
     trace_free(f, sx + ux * start, sy + uy * start, sx + ux * end, sy + uy * end);
   }
   if (g > 0) std::replace(f.cells.begin(), f.cells.end(), kGuarded, FrameCell::kUnknown);
-  return f;
 }
 
 MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const MapUpdateOptions& options) {

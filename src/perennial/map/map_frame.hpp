@@ -62,6 +62,11 @@ struct MapFrameOptions {
 /// the beam enters the height band (OccupancyVector::free_from) to free_margin_m before the hit.
 MapFrame build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car,
                          const MapFrameOptions& options = {});
+/// The same into `frame`, whose cells' storage is reused: a caller projecting every scan allocates
+/// nothing once it has seen its largest frame (a frame made and freed at every scan cut the heap into
+/// holes; docs/map-generations.md, "Memory of a drive").
+void build_map_frame(const TileGrid& grid, const OccupancyVector& scan, const Pose2& T_map_car,
+                     const MapFrameOptions& options, MapFrame& frame);
 
 /// Applies eq. 2 to the tiles under the frame (loading them through the cache and marking them dirty).
 MapUpdateStats apply_map_frame(TileCache& cache, const MapFrame& frame, const MapUpdateOptions& options = {});

@@ -13,6 +13,15 @@ SubMap::SubMap(const TileGrid& grid, CellIndex origin, int width, int height)
       inv_resolution_(grid.inverse_resolution()),
       cells_(static_cast<std::size_t>(width) * height, kUnknownValue) {}
 
+void SubMap::reset(const TileGrid& grid, CellIndex origin, int width, int height) {
+  origin_ = origin;
+  width_ = width;
+  height_ = height;
+  resolution_ = grid.resolution();
+  inv_resolution_ = grid.inverse_resolution();
+  cells_.assign(static_cast<std::size_t>(width) * height, kUnknownValue);
+}
+
 SubMap SubMap::assemble(const TileCache& cache, Vec2 center, double radius) {
   const TileGrid& grid = cache.grid();
   const CellIndex lo = grid.cell_of({center.x - radius, center.y - radius});

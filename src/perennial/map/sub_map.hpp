@@ -16,6 +16,10 @@ class SubMap {
   SubMap() = default;
   /// The rectangle of `width` x `height` cells whose south-west cell is `origin`.
   SubMap(const TileGrid& grid, CellIndex origin, int width, int height);
+  /// Makes this the rectangle the constructor makes, all unknown, reusing the cells' storage.
+  void reset(const TileGrid& grid, CellIndex origin, int width, int height);
+  /// Room for `cells` cells, so that resets up to that size allocate nothing.
+  void reserve(std::size_t cells) { cells_.reserve(cells); }
 
   /// Assembles the square sub-map that holds the disc of `radius` around `center` from the tiles in the
   /// cache (tiles not in the cache read as unknown: call TileCache::require_disc first).
@@ -47,7 +51,8 @@ class SubMap {
   [[nodiscard]] std::size_t stride() const { return static_cast<std::size_t>(width_); }
 
   void set(std::int64_t ix, std::int64_t iy, std::uint8_t occupancy, bool is_fixed) {
-    cells_[static_cast<std::size_t>(iy) * width_ + ix] = static_cast<std::uint8_t>(occupancy | (is_fixed ? kFixedBit : 0));
+    cells_[static_cast<std::size_t>(iy) * width_ + ix] =
+        static_cast<std::uint8_t>(occupancy | (is_fixed ? kFixedBit : 0));
   }
 
  private:

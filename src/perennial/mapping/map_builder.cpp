@@ -68,8 +68,11 @@ MapBuilder::MapBuilder(map::TileCache* cache, const MapBuilderOptions& options)
 void MapBuilder::add_frame(const ScanInput& input, const Pose2& pose) {
   Frame f;
   f.scan = input.scan;
-  if (options_.source != PoseSource::kGiven && !use_local_map())  // matched on the local map instead
-    f.reference = matching::ReferenceFrame::build(input.scan, options_.scan_to_scan);
+  if (options_.source != PoseSource::kGiven && !use_local_map()) {  // matched on the local map instead
+    // The scan was matched on reference_ (the previous frame's) already: only the newest frame's is kept.
+    next_reference_.rebuild(input.scan, options_.scan_to_scan);
+    std::swap(reference_, next_reference_);
+  }
   f.odometry = input.odometry;
   f.pose = pose;
   f.geo = input.geo;
@@ -132,7 +135,7 @@ void MapBuilder::add(const ScanInput& input) {
     m = matcher_.match(local_map_, input.scan, predicted, cov, rng_);
     if (m.accepted) T_prev_cur = T_key_prev.inverse().compose(m.pose);
   } else {
-    m = matcher_.match(last.reference, input.scan, delta, cov, rng_);
+    m = matcher_.match(reference_, input.scan, delta, cov, rng_);
     if (m.accepted) T_prev_cur = m.pose;
   }
   ++report_.matches;
@@ -151,9 +154,6 @@ void MapBuilder::add(const ScanInput& input) {
   }
   add_frame(input, last.pose.compose(T_prev_cur));
   buffer_.back().link = link;
-  // Only the newest frame is matched on: the older frames' grids (2.5 MB each at 0.05 m) are dropped
-  // instead of being carried through the elastic lag (day-1 build: 723 MB peak before).
-  buffer_[buffer_.size() - 2].reference = matching::ReferenceFrame{};
   if (use_local_map()) update_local_map(buffer_.back());
   if (elastic && options_.loop_closures) close_loop(buffer_.back());
   const std::size_t new_frames = buffer_.size() - (buffer_has_anchor_ ? 1 : 0);
@@ -234,9 +234,9 @@ void MapBuilder::close_loop(const Frame& f) {
   const Pose2 predicted = best->pose.inverse().compose(f.pose);
   const double sxy = 0.1, syaw = 0.02;
   const Eigen::Matrix3d cov = Eigen::Vector3d(sxy * sxy, sxy * sxy, syaw * syaw).asDiagonal();
-  const matching::ReferenceFrame ref = matching::ReferenceFrame::build(
-      past_.scan(static_cast<std::size_t>(best - past.data())), options_.scan_to_scan);
-  const matching::MatchResult m = loop_matcher_.match(ref, f.scan, predicted, cov, loop_rng_);
+  past_.read_scan(static_cast<std::size_t>(best - past.data()), loop_scan_);
+  loop_reference_.rebuild(loop_scan_, options_.scan_to_scan);
+  const matching::MatchResult m = loop_matcher_.match(loop_reference_, f.scan, predicted, cov, loop_rng_);
   if (!m.accepted) return;
   if (std::hypot(m.pose.x - predicted.x, m.pose.y - predicted.y) > options_.loop_gate_m) return;
   const Vec2 antenna = best->pose.compose(m.pose).apply(options_.lever_arm_car);
@@ -315,13 +315,13 @@ void MapBuilder::update_local_map(const Frame& f) {
       merged.points.push_back({static_cast<float>(q.x), static_cast<float>(q.y)});
     }
   }
-  local_map_ = matching::ReferenceFrame::build(merged, options_.scan_to_scan);
+  local_map_.rebuild(merged, options_.scan_to_scan);
 }
 
 void MapBuilder::project(const Frame& f) {
   if (!options_.project) return;
-  const map::MapFrame frame = map::build_map_frame(cache_->grid(), f.scan, f.pose, options_.frame);
-  report_.cells_changed += map::apply_map_frame(*cache_, frame, options_.update).changed_cells;
+  map::build_map_frame(cache_->grid(), f.scan, f.pose, options_.frame, projected_);
+  report_.cells_changed += map::apply_map_frame(*cache_, projected_, options_.update).changed_cells;
   cache_->end_scan();
 }
 

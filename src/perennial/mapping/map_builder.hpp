@@ -208,8 +208,6 @@ class MapBuilder {
  private:
   struct Frame {
     OccupancyVector scan;
-    matching::ReferenceFrame
-        reference;  ///< the match grid: only the newest frame keeps it (the next scan is matched on it)
     Pose2 odometry;
     Pose2 pose;  ///< chain pose, then optimised
     std::optional<Pose2> geo;
@@ -246,6 +244,13 @@ class MapBuilder {
     std::vector<Point2f> points;  ///< car frame
     Pose2 pose;                   ///< chain pose when it became a keyframe
   };
+  /// The match grid of the newest frame (the next scan is matched on it), the one being made for the
+  /// next frame, and the one of an earlier pass a loop is matched on, with that frame's scan: each rebuilt
+  /// in its own storage at every use (a 2.6 MB grid at most) rather than made and freed: grids of every
+  /// size made and freed at every scan cut the heap into holes that grew it with the drive.
+  matching::ReferenceFrame reference_, next_reference_, loop_reference_;
+  OccupancyVector loop_scan_;
+  map::MapFrame projected_;             ///< the frame being projected, its cells' storage reused likewise
   std::vector<Keyframe> keyframes_;     ///< oldest first, at most local_map_keyframes
   matching::ReferenceFrame local_map_;  ///< the keyframes' points in the newest keyframe's car frame
   std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed

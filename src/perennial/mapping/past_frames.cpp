@@ -54,11 +54,19 @@ void PastFrames::push(const OccupancyVector& scan, const Pose2& pose) {
 }
 
 OccupancyVector PastFrames::scan(std::size_t i) const {
+  OccupancyVector s;
+  read_scan(i, s);
+  return s;
+}
+
+void PastFrames::read_scan(std::size_t i, OccupancyVector& s) const {
   const Entry& e = entries_.at(i);
-  if (e.offset < 0) return memory_[static_cast<std::size_t>(-e.offset - 1)];
+  if (e.offset < 0) {
+    s = memory_[static_cast<std::size_t>(-e.offset - 1)];
+    return;
+  }
   std::array<double, kHead> head{};
   std::array<std::uint64_t, 2> counts{};
-  OccupancyVector s;
   bool ok = std::fflush(file_) == 0 && std::fseek(file_, e.offset, SEEK_SET) == 0 &&
             std::fread(head.data(), sizeof(double), head.size(), file_) == head.size() &&
             std::fread(counts.data(), sizeof(std::uint64_t), 2, file_) == 2;
@@ -73,7 +81,6 @@ OccupancyVector PastFrames::scan(std::size_t i) const {
   }
   if (!ok)
     throw std::runtime_error("map builder: cannot read back a loop-closure scan from its temporary file");
-  return s;
 }
 
 }  // namespace perennial::mapping

@@ -30,6 +30,8 @@ class PastFrames {
   [[nodiscard]] const std::vector<Entry>& entries() const { return entries_; }
   /// The scan of entries()[i], bit for bit as pushed.
   [[nodiscard]] OccupancyVector scan(std::size_t i) const;
+  /// The same into `out`, whose storage is reused.
+  void read_scan(std::size_t i, OccupancyVector& out) const;
   /// Scans held in memory (0 unless the temporary file failed).
   [[nodiscard]] std::size_t scans_in_memory() const { return memory_.size(); }
 

@@ -2,11 +2,11 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <limits>
-#include <unordered_set>
 
 #include "perennial/core/error.hpp"
 #include "perennial/map/tile.hpp"
@@ -36,11 +36,34 @@ map::TileGrid frame_grid(double resolution) { return map::TileGrid({resolution *
 
 }  // namespace
 
-std::vector<Point2f> thin_points(const std::vector<Point2f>& points, double resolution, double max_range,
-                                 std::size_t max_points) {
-  std::vector<Point2f> out;
-  std::unordered_set<std::uint64_t> seen;
-  seen.reserve(points.size());
+namespace {
+
+// What build() and thin_points() work in, per thread, made once and reused: the likelihood field's
+// distances alone are 4 bytes a cell (10 MB for a 40 m frame at 5 cm). Made and freed at every scan,
+// such buffers left holes in the heap that the long-lived blocks allocated between them (a frame's scan,
+// a tile) cut up, so the next one was placed above them: build-map's heap grew with the drive
+// (docs/map-generations.md, "Memory of a drive").
+struct Scratch {
+  std::vector<Vec2> samples;
+  std::vector<float> distance2;
+  std::vector<Point2f> thinned;
+  std::vector<std::uint64_t> seen;  ///< thin_points' cells: open addressing, kEmptyCell = free
+  BucketIndex near;                 ///< the thinned points by bucket, for their normals
+};
+thread_local Scratch scratch;
+
+// seen[] holds key + 1, 0 marking a free slot; the one key whose key + 1 is 0 (the cell (-1, -1)) is
+// tracked by a flag instead.
+constexpr std::uint64_t kEmptyCell = 0;
+
+void thin_points_into(const std::vector<Point2f>& points, double resolution, double max_range,
+                      std::size_t max_points, std::vector<Point2f>& out) {
+  out.clear();
+  std::vector<std::uint64_t>& seen = scratch.seen;
+  const std::size_t slots = std::bit_ceil(std::max<std::size_t>(2 * points.size(), 16));
+  seen.assign(slots, kEmptyCell);
+  const std::uint64_t mask = slots - 1;
+  bool seen_wrapped = false;  // the cell whose key + 1 is 0
   const double inv = 1.0 / resolution, r2 = max_range * max_range;
   for (const Point2f& p : points) {
     if (!std::isfinite(p.x) || !std::isfinite(p.y)) continue;
@@ -49,24 +72,50 @@ std::vector<Point2f> thin_points(const std::vector<Point2f>& points, double reso
                cy = static_cast<std::int64_t>(std::floor(p.y * inv));
     const std::uint64_t key =
         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(cx)) << 32) | static_cast<std::uint32_t>(cy);
-    if (seen.insert(key).second) out.push_back(p);
+    const std::uint64_t stored = key + 1;
+    bool fresh = false;
+    if (stored == kEmptyCell) {
+      fresh = !seen_wrapped;
+      seen_wrapped = true;
+    } else {
+      std::uint64_t s = bucket_hash(key) & mask;
+      while (seen[s] != kEmptyCell && seen[s] != stored) s = (s + 1) & mask;
+      fresh = seen[s] == kEmptyCell;
+      seen[s] = stored;
+    }
+    if (fresh) out.push_back(p);
   }
-  if (out.size() > max_points) {  // evenly spaced subset, deterministic
-    std::vector<Point2f> sub;
-    sub.reserve(max_points);
+  if (out.size() > max_points) {  // evenly spaced subset, deterministic (in place: i * stride >= i)
     const double stride = static_cast<double>(out.size()) / static_cast<double>(max_points);
     for (std::size_t i = 0; i < max_points; ++i)
-      sub.push_back(out[static_cast<std::size_t>(static_cast<double>(i) * stride)]);
-    out.swap(sub);
+      out[i] = out[static_cast<std::size_t>(static_cast<double>(i) * stride)];
+    out.resize(max_points);
   }
+}
+
+}  // namespace
+
+std::vector<Point2f> thin_points(const std::vector<Point2f>& points, double resolution, double max_range,
+                                 std::size_t max_points) {
+  std::vector<Point2f> out;
+  thin_points_into(points, resolution, max_range, max_points, out);
   return out;
 }
 
 ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToScanOptions& o) {
   ReferenceFrame f;
+  f.rebuild(scan, o);
+  return f;
+}
+
+void ReferenceFrame::rebuild(const OccupancyVector& scan, const ScanToScanOptions& o) {
+  surfels_.clear();
+  buckets_.clear();
+  bucket_m_ = 0.5;
   const map::TileGrid grid = frame_grid(o.resolution_m);
   const double r2 = o.max_range_m * o.max_range_m;
-  std::vector<Vec2> pts;  // the surface samples: the points and, between close neighbours, the segment
+  std::vector<Vec2>& pts = scratch.samples;  // the surface samples: the points and, between close
+  pts.clear();                               // neighbours, the segment
   pts.reserve(scan.points.size() * 2);
   const auto usable = [r2](const Point2f& p) {
     return std::isfinite(p.x) && std::isfinite(p.y) &&
@@ -91,7 +140,10 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
       }
     }
   }
-  if (pts.empty()) return f;
+  if (pts.empty()) {
+    grid_.reset(grid, {}, 0, 0);  // empty (its storage kept)
+    return;
+  }
   double min_x = 0.0, max_x = 0.0, min_y = 0.0, max_y = 0.0;
   for (const Vec2& p : pts) {
     min_x = std::min(min_x, p.x);
@@ -106,11 +158,21 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
   const CellIndex origin{lo.x - margin, lo.y - margin};
   const int w = static_cast<int>(hi.x - lo.x + 1 + 2 * margin),
             h = static_cast<int>(hi.y - lo.y + 1 + 2 * margin);
-  f.grid_ = map::SubMap(grid, origin, w, h);
+  // Every sample is within max_range of the car, so no frame is wider than `side`: the grid's storage
+  // (and the distances') is made that size at once when a scan fills at least a quarter of it, as the
+  // car's scans do, so later scans never grow it (each growth left its old block a hole in the heap).
+  const auto need = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const auto side =
+      static_cast<std::size_t>(2.0 * std::ceil(o.max_range_m / o.resolution_m) + 2 + 2 * margin);
+  const std::size_t room = side * side <= 4 * need ? side * side : need;
+  grid_.reserve(room);
+  grid_.reset(grid, origin, w, h);
   // A likelihood field, exact to the point (not to its cell: quantising each wall to a row of cells would
   // bias every match by up to half a cell): 50 + 50 exp(-d^2 / 2 sigma^2), d from the cell centre to the
   // nearest surface sample, max over samples.
-  std::vector<float> best(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
+  std::vector<float>& best = scratch.distance2;
+  best.reserve(room);
+  best.assign(static_cast<std::size_t>(w) * h, std::numeric_limits<float>::infinity());
   const double inv = grid.inverse_resolution();
   for (const Vec2& p : pts) {
     const double u = p.x * inv - static_cast<double>(origin.x), v = p.y * inv - static_cast<double>(origin.y);
@@ -124,7 +186,7 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
       }
     }
   }
-  std::vector<std::uint8_t>& c = f.grid_.mutable_cells();
+  std::vector<std::uint8_t>& c = grid_.mutable_cells();
   const double inv2s2 = 0.5 / (o.blur_sigma_cells * o.blur_sigma_cells);
   const double cut = static_cast<double>(k) * k;
   for (std::size_t i = 0; i < c.size(); ++i)
@@ -132,14 +194,17 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
       c[i] = static_cast<std::uint8_t>(std::lround(map::kUnknownValue + 50.0 * std::exp(-best[i] * inv2s2)));
   // Surfels for the point-to-line refinement: each point (thinned to one per cell) with the normal of the
   // line through its neighbours.
-  const std::vector<Point2f> thinned = thin_points(scan.points, o.resolution_m, o.max_range_m, 1u << 30);
-  f.bucket_m_ = o.icp_normal_radius_m;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> raw;
-  const double ib = 1.0 / f.bucket_m_;
+  std::vector<Point2f>& thinned = scratch.thinned;
+  thin_points_into(scan.points, o.resolution_m, o.max_range_m, 1u << 30, thinned);
+  bucket_m_ = o.icp_normal_radius_m;
+  BucketIndex& raw = scratch.near;
+  raw.clear();
+  const double ib = 1.0 / bucket_m_;
   for (std::size_t i = 0; i < thinned.size(); ++i)
-    raw[f.bucket_key(static_cast<std::int64_t>(std::floor(thinned[i].x * ib)),
-                     static_cast<std::int64_t>(std::floor(thinned[i].y * ib)))]
-        .push_back(static_cast<std::uint32_t>(i));
+    raw.add(bucket_key(static_cast<std::int64_t>(std::floor(thinned[i].x * ib)),
+                       static_cast<std::int64_t>(std::floor(thinned[i].y * ib))),
+            static_cast<std::uint32_t>(i));
+  raw.finish();
   const double rr = o.icp_normal_radius_m * o.icp_normal_radius_m;
   for (std::size_t i = 0; i < thinned.size(); ++i) {
     const Vec2 p{thinned[i].x, thinned[i].y};
@@ -149,9 +214,7 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
     int n = 0;
     for (std::int64_t y = by - 1; y <= by + 1; ++y)
       for (std::int64_t x = bx - 1; x <= bx + 1; ++x) {
-        const auto it = raw.find(f.bucket_key(x, y));
-        if (it == raw.end()) continue;
-        for (const std::uint32_t j : it->second) {
+        for (const std::uint32_t j : raw.find(bucket_key(x, y))) {
           const double dx = thinned[j].x - p.x, dy = thinned[j].y - p.y;
           if (dx * dx + dy * dy > rr) continue;
           sx += dx, sy += dy, sxx += dx * dx, sxy += dx * dy, syy += dy * dy;
@@ -168,12 +231,12 @@ ReferenceFrame ReferenceFrame::build(const OccupancyVector& scan, const ScanToSc
     if (!(l_big > 0.0) || l_small > 0.1 * l_big) continue;
     const double ang = 0.5 * std::atan2(2.0 * cxy, cxx - cyy);  // direction of the big axis
     const Surfel sf{{p.x + mx, p.y + my}, {-std::sin(ang), std::cos(ang)}};
-    f.buckets_[f.bucket_key(static_cast<std::int64_t>(std::floor(sf.p.x * ib)),
-                            static_cast<std::int64_t>(std::floor(sf.p.y * ib)))]
-        .push_back(static_cast<std::uint32_t>(f.surfels_.size()));
-    f.surfels_.push_back(sf);
+    buckets_.add(bucket_key(static_cast<std::int64_t>(std::floor(sf.p.x * ib)),
+                            static_cast<std::int64_t>(std::floor(sf.p.y * ib))),
+                 static_cast<std::uint32_t>(surfels_.size()));
+    surfels_.push_back(sf);
   }
-  return f;
+  buckets_.finish();
 }
 
 ReferenceFrame::Refinement ReferenceFrame::refine(const std::vector<Point2f>& points, const Pose2& start,
@@ -201,9 +264,7 @@ ReferenceFrame::Refinement ReferenceFrame::refine(const std::vector<Point2f>& po
       double best_d2 = dmax2;
       for (std::int64_t y = by - reach; y <= by + reach; ++y)
         for (std::int64_t x = bx - reach; x <= bx + reach; ++x) {
-          const auto itb = buckets_.find(bucket_key(x, y));
-          if (itb == buckets_.end()) continue;
-          for (const std::uint32_t j : itb->second) {
+          for (const std::uint32_t j : buckets_.find(bucket_key(x, y))) {
             const Surfel& sf = surfels_[j];
             const double d2 = (sf.p.x - qx) * (sf.p.x - qx) + (sf.p.y - qy) * (sf.p.y - qy);
             if (d2 < best_d2) {

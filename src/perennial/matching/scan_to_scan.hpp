@@ -12,11 +12,11 @@
 // the view does not pull the match.
 #include <Eigen/Core>
 #include <random>
-#include <unordered_map>
 #include <vector>
 
 #include "perennial/core/occupancy_vector.hpp"
 #include "perennial/map/sub_map.hpp"
+#include "perennial/matching/bucket_index.hpp"
 #include "perennial/matching/match_result.hpp"
 #include "perennial/matching/scan_matcher.hpp"
 
@@ -73,6 +73,9 @@ class ReferenceFrame {
  public:
   ReferenceFrame() = default;
   static ReferenceFrame build(const OccupancyVector& scan, const ScanToScanOptions& options);
+  /// The frame build() makes, made in this one's storage (its grid, surfels and buckets keep their
+  /// capacity: a frame rebuilt at every scan allocates nothing once it has seen its largest scan).
+  void rebuild(const OccupancyVector& scan, const ScanToScanOptions& options);
   [[nodiscard]] const map::SubMap& grid() const { return grid_; }
   [[nodiscard]] bool empty() const { return grid_.width() == 0; }
 
@@ -105,7 +108,7 @@ class ReferenceFrame {
   map::SubMap grid_;
   std::vector<Surfel> surfels_;
   double bucket_m_ = 0.5;
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> buckets_;
+  BucketIndex buckets_;
 };
 
 /// The points of a scan thinned to one per cell of `resolution` and at most max_points, within max_range.
