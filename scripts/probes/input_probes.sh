@@ -25,9 +25,11 @@ day() {  # day NAME: a copy of sim/day-02 as links, to edit
 }
 
 # Crashes and hangs.
-cp -r map badname && cp "$(ls map/tiles/*.png | head -1)" badname/tiles/tile_050_0.png 2> /dev/null ||
-  cp "$(find map -name '*.png' | head -1)" badname/tile_050_0.png
+$P map checkout --map map --out badname 1 > /dev/null 2>&1  # a plain map: its tiles/ is what is read
+cp "$(ls badname/tiles/tile_*.png | head -1)" badname/tiles/tile_050_0.png
 run "map info, a tile name that does not round-trip" $P map info badname
+grep -h warning out.txt | head -1
+run "map export, the same" $P map export --map badname --png badname.png
 run "map export --region=-1e9,-1e9,1e9,1e9" $P map export map --png huge.png --region=-1e9,-1e9,1e9,1e9
 day fifo && rm fifo/wheel_speeds.csv && mkfifo fifo/wheel_speeds.csv
 run "a FIFO as wheel_speeds.csv" $P localize --map map --dataset fifo --update none --out r_fifo
