@@ -22,6 +22,7 @@
 #include "perennial/mapping/carmen_motion.hpp"
 #include "perennial/mapping/day_map_inputs.hpp"
 #include "perennial/sensor/dataset/day_dataset.hpp"
+#include "perennial/sensor/recording/day_folder_recording.hpp"
 #include "perennial/sensor/recording/drive_recording.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
@@ -199,32 +200,6 @@ BuildMapReport build_from_queries(const sensor::recording::DriveRecording& recor
   return report;
 }
 
-/// A day folder's calibration and pcap, its CSVs left on disk (DayMapInputs reads them).
-sensor::recording::DriveRecording day_recording(const std::filesystem::path& dir,
-                                                const sensor::DayDataset& day) {
-  sensor::recording::DriveRecording r;
-  r.path = dir;
-  r.format = "day folder";
-  r.name = dir.filename().string();
-  if (r.name.empty()) r.name = dir.parent_path().filename().string();
-  r.simulated = day.simulated;
-  r.origin = day.origin;
-  r.T_car_lidar = day.T_car_lidar;
-  r.T_car_imu = day.T_car_imu;
-  r.gps_antenna_car_m = day.gps_antenna_car_m;
-  r.vehicle = day.vehicle;
-  r.sensors = day.sensors;
-  r.pcap = day.files.lidar_pcap;
-  r.read_revolutions = [pcap = day.files.lidar_pcap](
-                           const sensor::Vlp16PcapOptions& decode,
-                           const std::function<void(sensor::LidarRevolution &&)>& on_revolution,
-                           sensor::recording::LidarStats*) {
-    sensor::Vlp16PcapReader reader(pcap, decode);
-    while (auto rev = reader.next()) on_revolution(std::move(*rev));
-  };
-  return r;
-}
-
 }  // namespace
 
 BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const std::filesystem::path& map_dir,
@@ -235,7 +210,7 @@ BuildMapReport build_map_from_day(const std::filesystem::path& day_dir, const st
   if (!std::filesystem::is_directory(day_dir) || !std::filesystem::exists(day_dir / "dataset.yaml"))
     return build_map_from_recording(sensor::recording::open_drive_recording(day_dir), map_dir, options);
   const sensor::DayDataset day = sensor::load_day_dataset(day_dir);
-  const sensor::recording::DriveRecording recording = day_recording(day_dir, day);
+  const sensor::recording::DriveRecording recording = sensor::recording::day_folder_recording(day_dir, day);
   options.fusion.lever_arm_car = {recording.gps_antenna_car_m.x, recording.gps_antenna_car_m.y};
   DayMapInputs inputs(day, options.fusion, !options.poses, options.use_filter_speed_scale);
   std::optional<filter::Trajectory> given;

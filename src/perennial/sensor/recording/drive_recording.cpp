@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "perennial/core/error.hpp"
+#include "perennial/sensor/recording/day_folder_recording.hpp"
 #include "perennial/sensor/recording/message_drive.hpp"
 #include "perennial/sensor/velodyne/vlp16_pcap_reader.hpp"
 
@@ -17,6 +18,14 @@ DriveRecording open_day_folder(const std::filesystem::path& dir, const Recording
         "--imu-topic, --gnss-topic, --base-frame and --calibration apply to bags only",
         dir.string()));
   const DayDataset day = load_day_dataset(dir);
+  DriveRecording r = day_folder_recording(dir, day);
+  r.streams = load_day_recordings(day);
+  return r;
+}
+
+}  // namespace
+
+DriveRecording day_folder_recording(const std::filesystem::path& dir, const DayDataset& day) {
   DriveRecording r;
   r.path = dir;
   r.format = "day folder";
@@ -29,7 +38,6 @@ DriveRecording open_day_folder(const std::filesystem::path& dir, const Recording
   r.gps_antenna_car_m = day.gps_antenna_car_m;
   r.vehicle = day.vehicle;
   r.sensors = day.sensors;
-  r.streams = load_day_recordings(day);
   r.pcap = day.files.lidar_pcap;
   r.read_revolutions = [pcap = day.files.lidar_pcap](
                            const Vlp16PcapOptions& decode,
@@ -47,8 +55,6 @@ DriveRecording open_day_folder(const std::filesystem::path& dir, const Recording
   };
   return r;
 }
-
-}  // namespace
 
 Georeference DriveRecording::georeference() const {
   if (!origin)
