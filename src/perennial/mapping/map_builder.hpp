@@ -42,6 +42,7 @@
 #include "perennial/map/map_frame.hpp"
 #include "perennial/map/tile_cache.hpp"
 #include "perennial/mapping/chain_smoother.hpp"
+#include "perennial/mapping/past_frames.hpp"
 #include "perennial/mapping/relaxation.hpp"
 #include "perennial/matching/scan_to_scan.hpp"
 
@@ -201,12 +202,12 @@ class MapBuilder {
   /// The frames' final poses.
   [[nodiscard]] const std::vector<filter::TimedPose>& frame_poses() const { return frame_poses_; }
   [[nodiscard]] const MapBuilderReport& report() const { return report_; }
+  /// Loop-closure scans held in memory (0 while their temporary file works), for memory checks.
+  [[nodiscard]] std::size_t loop_scans_in_memory() const { return past_.scans_in_memory(); }
 
  private:
   struct Frame {
     OccupancyVector scan;
-    matching::ReferenceFrame
-        reference;  ///< the match grid: only the newest frame keeps it (the next scan is matched on it)
     Pose2 odometry;
     Pose2 pose;  ///< chain pose, then optimised
     std::optional<Pose2> geo;
@@ -235,11 +236,7 @@ class MapBuilder {
   std::mt19937_64 rng_;
   matching::ScanToScanMatcher loop_matcher_;
   std::mt19937_64 loop_rng_;  ///< its own stream: with no loop found the chain's matches are unchanged
-  struct PastFrame {          ///< a final frame kept for loop closures (its scan, not its 2.5 MB grid)
-    OccupancyVector scan;
-    Pose2 pose;
-  };
-  std::vector<PastFrame> past_;
+  PastFrames past_;  ///< the final frames kept for loop closures (their scans on disk, past_frames.hpp)
   double last_past_stamp_ = -std::numeric_limits<double>::infinity();
   double last_loop_stamp_ = -std::numeric_limits<double>::infinity();
   double last_gps_fix_stamp_ = -std::numeric_limits<double>::infinity();
@@ -247,6 +244,13 @@ class MapBuilder {
     std::vector<Point2f> points;  ///< car frame
     Pose2 pose;                   ///< chain pose when it became a keyframe
   };
+  /// The match grid of the newest frame (the next scan is matched on it), the one being made for the
+  /// next frame, and the one of an earlier pass a loop is matched on, with that frame's scan: each rebuilt
+  /// in its own storage at every use (a 2.6 MB grid at most) rather than made and freed: grids of every
+  /// size made and freed at every scan cut the heap into holes that grew it with the drive.
+  matching::ReferenceFrame reference_, next_reference_, loop_reference_;
+  OccupancyVector loop_scan_;
+  map::MapFrame projected_;             ///< the frame being projected, its cells' storage reused likewise
   std::vector<Keyframe> keyframes_;     ///< oldest first, at most local_map_keyframes
   matching::ReferenceFrame local_map_;  ///< the keyframes' points in the newest keyframe's car frame
   std::vector<Frame> buffer_;  ///< buffer_[0] is the overlap frame (already projected) once a buffer closed
