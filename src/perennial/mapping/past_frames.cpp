@@ -12,6 +12,14 @@ static_assert(std::is_trivially_copyable_v<Point2f>);
 // The fixed part of a spilled scan: stamp, sensor origin, covariance, then the two counts.
 constexpr std::size_t kHead = 1 + 2 + 9;
 
+// An empty vector's data() may be null, which fwrite / fread must not be given even for 0 elements.
+bool write_all(const void* data, std::size_t size, std::size_t n, std::FILE* f) {
+  return n == 0 || std::fwrite(data, size, n, f) == n;
+}
+bool read_all(void* data, std::size_t size, std::size_t n, std::FILE* f) {
+  return n == 0 || std::fread(data, size, n, f) == n;
+}
+
 }  // namespace
 
 PastFrames::~PastFrames() {
@@ -28,12 +36,11 @@ bool PastFrames::write(const OccupancyVector& s) {
   std::array<double, kHead> head{s.stamp, s.sensor_origin_car.x, s.sensor_origin_car.y};
   for (int i = 0; i < 9; ++i) head[3 + static_cast<std::size_t>(i)] = s.pose_covariance(i / 3, i % 3);
   const std::array<std::uint64_t, 2> counts{s.points.size(), s.free_from.size()};
-  const bool ok =
-      std::fseek(file_, end_, SEEK_SET) == 0 &&
-      std::fwrite(head.data(), sizeof(double), head.size(), file_) == head.size() &&
-      std::fwrite(counts.data(), sizeof(std::uint64_t), 2, file_) == 2 &&
-      std::fwrite(s.points.data(), sizeof(Point2f), s.points.size(), file_) == s.points.size() &&
-      std::fwrite(s.free_from.data(), sizeof(float), s.free_from.size(), file_) == s.free_from.size();
+  const bool ok = std::fseek(file_, end_, SEEK_SET) == 0 &&
+                  std::fwrite(head.data(), sizeof(double), head.size(), file_) == head.size() &&
+                  std::fwrite(counts.data(), sizeof(std::uint64_t), 2, file_) == 2 &&
+                  write_all(s.points.data(), sizeof(Point2f), s.points.size(), file_) &&
+                  write_all(s.free_from.data(), sizeof(float), s.free_from.size(), file_);
   if (!ok) {  // a full /tmp: this and the later scans in memory (the ones written stay readable)
     no_file_ = true;
     return false;
@@ -76,8 +83,8 @@ void PastFrames::read_scan(std::size_t i, OccupancyVector& s) const {
     for (int k = 0; k < 9; ++k) s.pose_covariance(k / 3, k % 3) = head[3 + static_cast<std::size_t>(k)];
     s.points.resize(counts[0]);
     s.free_from.resize(counts[1]);
-    ok = std::fread(s.points.data(), sizeof(Point2f), counts[0], file_) == counts[0] &&
-         std::fread(s.free_from.data(), sizeof(float), counts[1], file_) == counts[1];
+    ok = read_all(s.points.data(), sizeof(Point2f), counts[0], file_) &&
+         read_all(s.free_from.data(), sizeof(float), counts[1], file_);
   }
   if (!ok)
     throw std::runtime_error("map builder: cannot read back a loop-closure scan from its temporary file");
