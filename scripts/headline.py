@@ -66,14 +66,7 @@ class Commit:
         self.build = self.source / "build" / "release"
 
     def configure(self, build_dir):
-        cmd = ["cmake", "-S", str(self.source), "-B", str(build_dir), "-G", "Ninja",
-               "-DCMAKE_BUILD_TYPE=Release"]
-        presets = json.loads((self.source / "CMakePresets.json").read_text())
-        for p in presets.get("configurePresets", []):
-            if p.get("name") == "release":
-                for k, v in p.get("cacheVariables", {}).items():
-                    cmd.append(f"-D{k}={v['value'] if isinstance(v, dict) else v}")
-        run(cmd)
+        run(["cmake", "--preset", "release", "-B", str(build_dir)], cwd=self.source)
 
     def ensure_built(self):
         if not (self.build / "build.ninja").exists():
@@ -147,7 +140,7 @@ def main():
     for c in commits:
         with tempfile.TemporaryDirectory() as tmp:
             exe = c.tool("localization_bench")
-            rtf.append(None if exe is None else localization_rtf_fresh(exe, day / "sim" / "day-01", Path(tmp)))
+            rtf.append(None if exe is None else localization_rtf(exe, day / "sim" / "day-01", Path(tmp)))
     put("localization, masked update, real-time factor (CPU, one core)", rtf)
 
     if a.experiment:
@@ -181,7 +174,7 @@ def main():
         print(f"| {name} | " + " | ".join(cells) + " |")
 
 
-def localization_rtf_fresh(exe, day, tmp):
+def localization_rtf(exe, day, tmp):
     """localization_bench builds its own map of the day at the true poses when given none."""
     out = run([str(exe), str(day), "--repeats", "2", "--out", str(tmp)])
     m = re.search(r"^fast \(defaults[^\n]*?\s(\d+)x\s", out, re.M)

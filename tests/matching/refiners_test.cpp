@@ -16,8 +16,7 @@
 namespace perennial::matching {
 namespace {
 
-/// A corridor 6 m wide along x, closed at x = -40 only far away: nothing fixes the position along it
-/// within a scan's range except the noise.
+/// A corridor 6 m wide along x, open far beyond a scan's range: nothing fixes the position along it.
 testing::Scene corridor() {
   testing::Scene s;
   s.walls.push_back({{-200, 3}, {200, 3}});
